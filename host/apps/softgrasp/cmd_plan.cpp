@@ -1,0 +1,58 @@
+// softgrasp plan FILE [--method continuous|exhaustive] [--json] [--out FILE] [--view FILE]:
+// find where k contacts should touch the object (grasp synthesis).
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "softgrasp/common/error.hpp"
+#include "softgrasp/io/document.hpp"
+#include "softgrasp/io/eval_input.hpp"
+#include "softgrasp/io/plan_input.hpp"
+#include "softgrasp/io/plan_report.hpp"
+#include "softgrasp/io/plan_view.hpp"
+
+softgrasp::cli::Command add_plan_command(CLI::App& parent) {
+  using namespace softgrasp;
+  struct Args {
+    std::string method, criterion, out, view;
+    int nodes = 0, starts = 0, k = 0;
+    bool json = false, quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  cli::Command c;
+  c.file = std::make_shared<std::string>();
+  CLI::App* p = parent.add_subcommand("plan", "Find where k contacts should touch the object (grasp synthesis)");
+  c.app = p;
+  p->add_option("FILE", *c.file, "object, loads, k and constraints, YAML or JSON")->required();
+  p->add_option("--method", a->method, "continuous (Ipopt, multi-start; default) or exhaustive (every k-subset of --nodes)");
+  p->add_option("--nodes", a->nodes, "surface nodes of --method exhaustive (default 1000)");
+  p->add_option("--starts", a->starts, "local optimisations of --method continuous (default 6)");
+  p->add_option("-k", a->k, "number of contacts (overrides the file)");
+  p->add_option("--criterion", a->criterion, "linf or l2 (overrides the file)");
+  p->add_flag("--json", a->json, "print one JSON document instead of the table");
+  p->add_option("--out", a->out, "also write the plan as JSON to this file (softgrasp eval reads it back)");
+  p->add_option("--view", a->view, "write a self-contained HTML 3D view of the object, contacts and forces");
+  p->add_flag("--quiet", a->quiet, "no progress bar");
+  c.run = [a, file = c.file]() {
+    PlanSetup setup = read_plan_input(load_document(*file));
+    if (!a->method.empty()) setup.options.method = parse_plan_method(a->method, "--method");
+    if (!a->criterion.empty()) setup.problem.criterion = parse_criterion(a->criterion, "--criterion");
+    if (a->nodes > 0) setup.options.exhaustive_nodes = a->nodes;
+    if (a->starts > 0) setup.options.starts = a->starts;
+    if (a->k > 0) {
+      if (!setup.problem.patches.empty() || !setup.problem.fixed.empty())
+        throw InputError("-k", "cannot change k of a file that lists patches or fixed contacts");
+      setup.problem.k = a->k;
+    }
+    setup.options.quiet = a->quiet || a->json;
+    const Plan plan = plan_grasp(setup.problem, setup.options);
+    const nlohmann::json j = plan_json(setup, plan);
+    if (!a->out.empty()) cli::write_file_atomically(a->out, j.dump(2) + "\n");
+    if (!a->view.empty() && plan.found) cli::write_file_atomically(a->view, plan_view_html(setup, plan));
+    std::string text = a->json ? j.dump(2) + "\n" : plan_table(setup, plan);
+    if (!a->json && !a->out.empty()) text += "plan       written to " + a->out + "\n";
+    if (!a->json && !a->view.empty() && plan.found) text += "view       written to " + a->view + " (open it in a browser)\n";
+    cli::print(text);
+    return plan.found ? cli::kExitOk : cli::kExitInfeasible;
+  };
+  return c;
+}
