@@ -18,6 +18,8 @@ find_package(Threads REQUIRED)
 target_link_libraries(softgrasp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json ipopt_external Threads::Threads)
 # Eigen's expression templates trip -Wmaybe-uninitialized in GCC 12 at -O2 (false positives).
 target_compile_options(softgrasp_core PUBLIC -Wno-maybe-uninitialized)
+# io/plot.cpp runs tools/plot_csv.py from this source tree (SOFTGRASP_TOOLS_DIR overrides it).
+target_compile_definitions(softgrasp_core PRIVATE SOFTGRASP_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 
 foreach(dir ${SOFTGRASP_MODULE_DIRS})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)

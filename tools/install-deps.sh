@@ -20,6 +20,8 @@ PKGS=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm clang-14 libclang-rt-14-dev
   # network namespaces for LCM tests
   iproute2
+  # PNG plots (tools/plot_csv.py, run with Debian's /usr/bin/python3)
+  python3-matplotlib
 )
 
 missing=()
