@@ -34,6 +34,10 @@ struct SerialPortInfo {
 
 std::vector<SerialPortInfo> list_serial_ports();
 
+// What libserialport knows about one port by name (transport, USB ids); throws InputError naming
+// the port when it does not exist.
+SerialPortInfo serial_port_info(const std::string& name);
+
 // An open port. Hot-path calls return counts/status and never throw; open_serial_port throws
 // InputError naming the port and the reason (missing device, permission, busy).
 class SerialPort {
