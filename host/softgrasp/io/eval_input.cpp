@@ -6,8 +6,11 @@
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/contact/hertz.hpp"
+#include "softgrasp/geometry/composite_surface.hpp"
+#include "softgrasp/io/document.hpp"
 #include "softgrasp/io/json_reader.hpp"
 #include "softgrasp/io/presets.hpp"
+#include "softgrasp/mesh/mesh_object.hpp"
 
 namespace softgrasp {
 namespace {
@@ -40,11 +43,74 @@ ElasticMaterial read_material(const JsonReader& r) {
   r.fail("give E_Pa (Young's modulus) or G_Pa (shear modulus), with nu");
 }
 
+Superquadric read_superquadric(const JsonReader& sq) {
+  sq.expect_object({"semi_axes_m", "exponents"});
+  const JsonReader ax = sq.child("semi_axes_m");
+  const Eigen::Vector3d axes = ax.vector(3);
+  for (int i = 0; i < 3; ++i) if (!(axes[i] > 0)) ax.element(static_cast<size_t>(i)).fail("semi-axis must be > 0 m");
+  Eigen::Vector2d ex(1.0, 1.0);
+  if (sq.has("exponents")) ex = sq.child("exponents").vector(2);
+  return checked(sq, [&] { return make_superquadric(axes, ex[0], ex[1]); });
+}
+
+// object.mesh: {file: NAME (relative to the document), units: m | mm} (mesh/mesh_object.hpp).
+std::shared_ptr<const Surface> read_mesh(const JsonReader& m) {
+  m.expect_object({"file", "units"});
+  const std::string file = resolve_document_path(m.child("file").string());
+  if (!m.has("units")) m.fail("units: missing: say what the file's numbers are, m or mm (scans rarely record it)");
+  const JsonReader u = m.child("units");
+  const std::string units = u.string();
+  if (units != "m" && units != "mm") u.fail("unknown units '" + units + "' (expected m or mm)");
+  try {
+    return load_mesh_surface(file, units);
+  } catch (const std::invalid_argument& e) {
+    m.child("file").fail(file + ": " + e.what());
+  }
+}
+
+// object.composite: [{name, superquadric: {...}, position_m: [x, y, z], exclude: bool}, ...]
+// (geometry/composite_surface.hpp). The parts are moved so the union's centroid is the origin.
+std::shared_ptr<const Surface> read_composite(const JsonReader& c) {
+  const size_t n = c.array_size();
+  if (n == 0) c.fail("empty: give at least one part {superquadric: {...}, position_m: [x, y, z]}");
+  std::vector<CompositePart> parts;
+  for (size_t i = 0; i < n; ++i) {
+    const JsonReader e = c.element(i);
+    e.expect_object({"name", "superquadric", "position_m", "exclude"});
+    CompositePart p;
+    if (e.has("name")) p.name = e.child("name").string();
+    p.shape = read_superquadric(e.child("superquadric"));
+    if (e.has("position_m")) p.centre_m = e.child("position_m").vector(3);
+    if (e.has("exclude")) p.exclude = e.child("exclude").boolean();
+    parts.push_back(p);
+  }
+  const auto first = checked(c, [&] { return CompositeSurface(parts); });
+  if (first.centroid_m().norm() <= 1e-9 * first.extent_m()) return std::make_shared<CompositeSurface>(first);
+  for (auto& p : parts) p.centre_m -= first.centroid_m();
+  return std::make_shared<CompositeSurface>(parts);
+}
+
 ObjectSpec read_object(const JsonReader& r) {
-  r.expect_object({"preset", "superquadric", "material", "mass_kg", "density_kg_m3", "mu", "damage", "name"});
+  // `fit`: provenance and uncertainties written by `softgrasp fit` (README); not read here.
+  r.expect_object({"preset", "superquadric", "mesh", "composite", "material", "mass_kg", "density_kg_m3", "mu", "damage",
+                   "name", "fit"});
   ObjectSpec o;
   o.name = "custom";
-  if (r.has("preset")) {
+  int shapes = 0;
+  for (const char* k : {"superquadric", "mesh", "composite"}) shapes += r.has(k) ? 1 : 0;
+  if (shapes > 1) r.fail("give one shape: superquadric, mesh or composite (a preset may come with a mesh or composite)");
+  if (r.has("preset") && (r.has("mesh") || r.has("composite"))) {
+    // A preset supplies material, mass, friction and damage; the scan supplies the shape.
+    const JsonReader pr = r.child("preset");
+    const ObjectPreset* p = find_object_preset(pr.string());
+    if (!p) pr.fail("unknown preset '" + pr.string() + "' (`softgrasp presets` lists them)");
+    o = grasp_object(*p);
+  }
+  if (r.has("mesh")) {
+    o.surface = read_mesh(r.child("mesh"));
+  } else if (r.has("composite")) {
+    o.surface = read_composite(r.child("composite"));
+  } else if (r.has("preset")) {
     if (r.has("superquadric")) r.fail("give preset or superquadric, not both");
     const JsonReader pr = r.child("preset");
     const ObjectPreset* p = find_object_preset(pr.string());
@@ -55,22 +121,15 @@ ObjectSpec read_object(const JsonReader& r) {
     }
     o = grasp_object(*p);
   } else if (r.has("superquadric")) {
-    const JsonReader sq = r.child("superquadric");
-    sq.expect_object({"semi_axes_m", "exponents"});
-    const JsonReader ax = sq.child("semi_axes_m");
-    const Eigen::Vector3d axes = ax.vector(3);
-    for (int i = 0; i < 3; ++i) if (!(axes[i] > 0)) ax.element(static_cast<size_t>(i)).fail("semi-axis must be > 0 m");
-    Eigen::Vector2d ex(1.0, 1.0);
-    if (sq.has("exponents")) ex = sq.child("exponents").vector(2);
-    o.shape = checked(sq, [&] { return make_superquadric(axes, ex[0], ex[1]); });
+    o.shape = read_superquadric(r.child("superquadric"));
   } else {
-    r.fail("give preset: NAME or superquadric: {semi_axes_m: [a, b, c], exponents: [e1, e2]}");
+    r.fail("give preset: NAME, superquadric: {semi_axes_m: [a, b, c], exponents: [e1, e2]}, mesh: {file, units} or composite: [parts]");
   }
   if (r.has("name")) o.name = r.child("name").string();
   if (r.has("material")) o.material = read_material(r.child("material"));
   if (r.has("mass_kg") && r.has("density_kg_m3")) r.fail("give mass_kg or density_kg_m3, not both");
   if (r.has("mass_kg")) o.mass_kg = r.child("mass_kg").positive();
-  if (r.has("density_kg_m3")) o.mass_kg = r.child("density_kg_m3").positive() * volume_m3(o.shape);
+  if (r.has("density_kg_m3")) o.mass_kg = r.child("density_kg_m3").positive() * object_surface(o)->volume_m3();
   if (r.has("mu")) o.mu = r.child("mu").nonnegative();
   if (r.has("damage")) {
     const JsonReader d = r.child("damage");
@@ -85,7 +144,7 @@ ObjectSpec read_object(const JsonReader& r) {
 }
 
 void read_fingertip(const JsonReader& r, Fingertip& tip, std::string& tip_name) {
-  r.expect_object({"preset", "radius_m", "material"});
+  r.expect_object({"preset", "radius_m", "material", "fit"});  // fit: as in read_object
   if (r.has("preset")) {
     const JsonReader pr = r.child("preset");
     const FingertipPreset* p = find_fingertip_preset(pr.string());
@@ -122,6 +181,9 @@ GraspContact read_contact(const JsonReader& r, const EvalSetup& s, std::string& 
   if (r.has("surface")) {
     if (r.has("point_m") || r.has("push_dir")) r.fail("give surface: [u, v] or point_m and push_dir, not both");
     if (!s.object) r.fail("surface: [u, v] needs an object (object: {preset: ...} or superquadric)");
+    if (!object_surface(*s.object)->superquadric())
+      r.child("surface").fail(std::string("surface coordinates (eta, omega) exist only on a superquadric; on a ") +
+                              object_surface(*s.object)->kind() + " give point_m and push_dir (or plan the contacts)");
     const Eigen::Vector2d uv = r.child("surface").vector(2);
     std::ostringstream m;
     m << "surface (" << uv[0] << ", " << uv[1] << ")";
@@ -175,7 +237,7 @@ void read_loads(const JsonReader& r, const std::optional<ObjectSpec>& object, st
       if (f.linear_m_s2 == 0 && f.angular_rad_s2 == 0) l.fail("give linear_m_s2 and/or angular_rad_s2 > 0");
       if (f.angular_rad_s2 > 0) {
         if (!object) l.fail("angular_rad_s2 needs the object's shape for its inertia");
-        f.inertia_kg_m2 = inertia_kg_m2(object->shape, f.mass_kg);
+        f.inertia_kg_m2 = object_surface(*object)->inertia_kg_m2(f.mass_kg);
       }
       f.n_directions = l.has("directions") ? l.child("directions").integer(1, 10000) : 26;
       f.with_gravity = l.has("with_gravity") ? l.child("with_gravity").boolean() : true;

@@ -7,6 +7,7 @@
 //     mass_kg: 0.23               # or density_kg_m3; needed by gravity/acceleration loads
 //     mu: 0.36                    # default friction of every contact
 //     damage: {max_pressure_Pa: 2.9e5, max_normal_force_N: 24.3}
+//     fit: {...}                # provenance from `softgrasp fit` (also in fingertip): ignored
 //   fingertip: {preset: dragon_skin_30}       # or {radius_m, material: {E_Pa, nu} | rigid}
 //   contacts:
 //     - {surface: [u, v], model: soft}         # surface coordinates [rad] (eta, omega)
