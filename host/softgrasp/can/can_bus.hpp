@@ -9,6 +9,7 @@
 // one definition of a CAN frame on both sides of the bus.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -27,6 +28,16 @@ enum class CanStatus {
 
 const char* to_string(CanStatus s);
 
+// What a bus saw since it was opened (softgrasp-candump and the bridge print these).
+struct CanBusStats {
+  uint64_t tx_frames = 0;       // frames handed to the bus
+  uint64_t tx_timeouts = 0;     // send() that gave up (queue full for timeout_ms)
+  uint64_t rx_frames = 0;       // frames returned by receive()
+  uint64_t rx_malformed = 0;    // datagrams / lines / frames that were not a valid frame
+  uint64_t rx_unsupported = 0;  // valid but not representable in CanFrame (extended ID, remote)
+  uint64_t adapter_errors = 0;  // SLCAN adapter answered BEL (error) to a command
+};
+
 class CanBus {
  public:
   virtual ~CanBus() = default;
@@ -36,7 +47,18 @@ class CanBus {
   // A descriptor that becomes readable when receive() may have a frame, for poll(); -1 if none.
   virtual int poll_fd() const = 0;
   virtual const std::string& url() const = 0;
+  // Counters since open; a bus that keeps none returns zeros.
+  virtual CanBusStats stats() const { return {}; }
 };
+
+// A bus URL split into its parts (see the top of this file). parse_can_url throws InputError
+// naming the URL for an unknown scheme, an empty target or a bad bitrate.
+struct CanUrl {
+  std::string scheme;          // "socketcan", "slcan" or "sim"
+  std::string target;          // interface, device path or bus name
+  long bitrate_bps = 1000000;  // slcan only
+};
+CanUrl parse_can_url(const std::string& url);
 
 // Opens a bus from its URL; throws InputError naming the URL and what to fix (unknown scheme,
 // no such interface, kernel without AF_CAN, adapter not answering, hub not running).

@@ -1,0 +1,65 @@
+// softgrasp-canplayer FILE URL [--iface NAME] [--no-timing]
+// Replays a candump log (can-utils' format, host/softgrasp/can/can_log.hpp) onto a CAN bus with
+// the log's relative timing (or as fast as the bus takes them with --no-timing). The whole log
+// is read and checked before the first frame goes out: a bad line is reported as FILE:LINE and
+// nothing is sent (exit 2). Extended and remote frames, which the host protocol does not use,
+// are skipped and counted. Exit 1 when the bus goes down or frames time out.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <iostream>
+#include <thread>
+
+#include "softgrasp/can/can_bus.hpp"
+#include "softgrasp/can/can_log.hpp"
+#include "softgrasp/common/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"softgrasp-canplayer: replay a candump log onto a CAN bus"};
+  std::string file, url, iface;
+  bool no_timing = false;
+  app.add_option("FILE", file, "candump log")->required();
+  app.add_option("URL", url, "socketcan:IFACE, slcan:DEVICE[@BITRATE] or sim:NAME")->required();
+  app.add_option("--iface", iface, "replay only the frames of this interface of the log");
+  app.add_flag("--no-timing", no_timing, "send back to back instead of with the log's timing");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
+  try {
+    const auto records = softgrasp::read_candump_log(file);
+    auto bus = softgrasp::open_can_bus(url);
+    long sent = 0, skipped = 0, timeouts = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const int64_t first_us = records.empty() ? 0 : records.front().time_us;
+    for (const auto& r : records) {
+      if (!iface.empty() && r.iface != iface) continue;
+      softgrasp::CanFrame f;
+      if (!softgrasp::log_record_to_frame(r, f)) { ++skipped; continue; }
+      if (!no_timing && r.time_us > first_us)
+        std::this_thread::sleep_until(t0 + std::chrono::microseconds(r.time_us - first_us));
+      const softgrasp::CanStatus s = bus->send(f, 1000);
+      if (s == softgrasp::CanStatus::kOk) {
+        ++sent;
+      } else if (s == softgrasp::CanStatus::kDown) {
+        std::cerr << "softgrasp-canplayer: " << url << ": bus went down after " << sent << " frames\n";
+        return 1;
+      } else {
+        ++timeouts;
+      }
+    }
+    std::cerr << "softgrasp-canplayer " << file << " -> " << url << ": sent=" << sent
+              << " skipped=" << skipped << " (extended or remote) timeouts=" << timeouts << std::endl;
+    return timeouts ? 1 : 0;
+  } catch (const softgrasp::InputError& e) {
+    std::cerr << "softgrasp-canplayer: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "softgrasp-canplayer: internal error: " << e.what() << "\n";
+    return 3;
+  }
+}

@@ -1,0 +1,28 @@
+// SLCAN backend: a Lawicel/SLCAN USB-CAN adapter (CANable style) on a serial port, through
+// libserialport (serial/serial_port.hpp, 8N1; on USB CDC adapters the baud rate is nominal).
+// Opening sends C (close, in case the adapter was left open), S<n> for the bit rate, O (open)
+// and needs a CR for S and O (BEL = refused). Frames travel as "tIIILDD..\r" lines
+// (firmware/core/slcan.c, the one SLCAN codec of the project); the adapter's acks (CR, z, Z)
+// are consumed, BEL counted as an adapter error, extended (T) and remote (r/R) frames counted
+// as unsupported, anything else as malformed (reference/protocols.md, "SLCAN").
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "softgrasp/can/can_bus.hpp"
+
+namespace softgrasp {
+
+class SerialPort;
+
+// S-code (0..8) of a bit rate: 10k, 20k, 50k, 100k, 125k, 250k, 500k, 800k, 1M; -1 otherwise.
+int slcan_bitrate_code(long bitrate_bps);
+
+// Opens DEVICE through libserialport and initialises the adapter; throws InputError(url, ...)
+// for a missing or busy device, an adapter that does not answer or refuses the bit rate.
+std::unique_ptr<CanBus> open_slcan_bus(const std::string& device, long bitrate_bps, const std::string& url);
+// Same on an already open port.
+std::unique_ptr<CanBus> open_slcan_bus(std::unique_ptr<SerialPort> port, long bitrate_bps, const std::string& url);
+
+}  // namespace softgrasp
