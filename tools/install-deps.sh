@@ -22,6 +22,8 @@ PKGS=(
   iproute2
   # PNG plots (tools/plot_csv.py, run with Debian's /usr/bin/python3)
   python3-matplotlib
+  # triangle meshes (OBJ, STL, PLY) for scanned objects (host/softgrasp/mesh)
+  libassimp-dev
 )
 
 missing=()

@@ -45,6 +45,11 @@ void set_geometry_and_limits(const GraspObject* object, const Fingertip& tip, co
 
 }  // namespace
 
+std::shared_ptr<const Surface> object_surface(const GraspObject& object) {
+  if (object.surface) return object.surface;
+  return std::make_shared<SuperquadricSurface>(object.shape);
+}
+
 GraspContact make_surface_contact(const GraspObject& object, const Fingertip& tip, const SurfacePoint& sp, double mu,
                                   ContactModel model) {
   GraspContact c;
@@ -60,8 +65,9 @@ GraspContact make_point_contact(const GraspObject* object, const Fingertip& tip,
   c.frame = make_contact_frame(p_B_m, push_dir_B, mu);
   c.model = model;
   if (object) {
-    const ClosestPoint cp = closest_point(object->shape, p_B_m);
-    const SurfacePoint sp = surface_point_at(object->shape, cp.p_B_m);
+    const std::shared_ptr<const Surface> surf = object_surface(*object);
+    const ClosestPoint cp = surf->closest(p_B_m);
+    const SurfacePoint sp = surf->point_at(cp.p_B_m);
     set_geometry_and_limits(object, tip, &sp, c);
   } else {
     set_geometry_and_limits(nullptr, tip, nullptr, c);

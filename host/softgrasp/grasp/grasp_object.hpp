@@ -4,11 +4,13 @@
 // normal-force bound come from. Shared by `eval` (contacts given) and synthesis (contacts
 // moving over the surface), so both compute a contact the same way.
 
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "softgrasp/contact/material.hpp"
 #include "softgrasp/geometry/superquadric.hpp"
+#include "softgrasp/geometry/surface.hpp"
 #include "softgrasp/grasp/grasp_eval.hpp"
 
 namespace softgrasp {
@@ -16,12 +18,18 @@ namespace softgrasp {
 /// The object: shape, and what is known of its material, mass, friction and damage limit.
 struct GraspObject {
   std::string name = "custom";
-  Superquadric shape;
+  Superquadric shape;                       ///< the shape, unless `surface` is set
+  /// A shape other than one superquadric (mesh/mesh_surface.hpp, geometry/composite_surface.hpp);
+  /// when set it is the object's surface and `shape` is not used. Read it via object_surface().
+  std::shared_ptr<const Surface> surface;
   std::optional<ElasticMaterial> material;  ///< unknown: no Hertz quantities, no pressure limit
   std::optional<double> mass_kg;
   std::optional<double> mu;                 ///< default friction of its contacts
   DamageLimit damage;
 };
+
+/// The object's surface: `surface` when set, else its superquadric `shape`.
+std::shared_ptr<const Surface> object_surface(const GraspObject& object);
 
 /// Contact on the surface point `sp` of `object` (push direction = -sp.n_B), fingertip `tip`.
 /// Builds the Hertz model when the materials allow it (at least one elastic body) and sets the

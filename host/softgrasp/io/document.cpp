@@ -93,13 +93,30 @@ nlohmann::json parse_document(const std::string& text, const std::string& name) 
   }
 }
 
+namespace {
+std::string& last_document_directory_storage() {
+  thread_local std::string dir;
+  return dir;
+}
+}  // namespace
+
 nlohmann::json load_document(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("", "cannot read '" + path + "': " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw InputError("", "cannot read '" + path + "': read error");
-  return parse_document(ss.str(), path);
+  nlohmann::json doc = parse_document(ss.str(), path);
+  const size_t slash = path.find_last_of('/');
+  last_document_directory_storage() = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+  return doc;
+}
+
+const std::string& last_document_directory() { return last_document_directory_storage(); }
+
+std::string resolve_document_path(const std::string& file) {
+  if (file.empty() || file[0] == '/') return file;
+  return last_document_directory() + file;
 }
 
 }  // namespace softgrasp

@@ -13,6 +13,12 @@ namespace softgrasp {
 /// knows it, the line and column.
 nlohmann::json load_document(const std::string& path);
 
+/// Directory (with its trailing '/', or "" for the working directory) of the file that
+/// load_document last read in this thread. File names inside a document (object.mesh.file)
+/// are relative to it: resolve_document_path(name) prefixes it unless name is absolute.
+const std::string& last_document_directory();
+std::string resolve_document_path(const std::string& file);
+
 /// Parses text (YAML or JSON, decided as above with `name` standing for the file name).
 nlohmann::json parse_document(const std::string& text, const std::string& name);
 

@@ -100,10 +100,18 @@ PlanSetup read_plan_input(const nlohmann::json& doc) {
       const JsonReader fx = c.child("fixed");
       for (size_t i = 0; i < fx.array_size(); ++i) {
         const JsonReader e = fx.element(i);
-        e.expect_object({"index", "surface"});
+        e.expect_object({"index", "surface", "point_m"});
         FixedContact f;
         f.index = e.child("index").integer(0, p.k - 1);
-        f.uv_rad = e.child("surface").vector(2);
+        if (e.has("point_m")) {
+          if (e.has("surface")) e.fail("give surface: [eta, omega] or point_m: [x, y, z], not both");
+          f.point_B_m = Eigen::Vector3d(e.child("point_m").vector(3));
+        } else {
+          if (!object_surface(p.object)->superquadric())
+            e.child("surface").fail(std::string("surface coordinates exist only on a superquadric; give point_m on a ") +
+                                    object_surface(p.object)->kind());
+          f.uv_rad = e.child("surface").vector(2);
+        }
         for (const auto& g : p.fixed) if (g.index == f.index) e.child("index").fail("contact " + std::to_string(f.index) + " is fixed twice");
         p.fixed.push_back(f);
       }

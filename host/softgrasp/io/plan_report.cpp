@@ -24,7 +24,8 @@ double planned_fn(const GraspEvaluation& ev, size_t i) {
 nlohmann::json object_schema_json(const GraspObject& o) {
   nlohmann::json j;
   j["name"] = o.name;
-  j["superquadric"] = {{"semi_axes_m", json_vector(o.shape.semi_axes_m)}, {"exponents", {o.shape.e1, o.shape.e2}}};
+  const nlohmann::json shape = object_surface(o)->schema_json();
+  for (const auto& [k, v] : shape.items()) j[k] = v;
   if (o.material) j["material"] = {{"E_Pa", o.material->E_Pa}, {"nu", o.material->nu}};
   if (o.mass_kg) j["mass_kg"] = *o.mass_kg;
   if (o.mu) j["mu"] = *o.mu;
@@ -64,7 +65,8 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   es.model = plan.model;
   for (size_t i = 0; i < plan.points.size(); ++i) {
     std::ostringstream s;
-    s << "surface (" << plan.uv_rad[i][0] << ", " << plan.uv_rad[i][1] << ")";
+    if (plan.uv_rad[i].allFinite()) s << "surface (" << plan.uv_rad[i][0] << ", " << plan.uv_rad[i][1] << ")";
+    else s << "planned on the " << object_surface(pr.object)->kind();
     es.contact_sources.push_back(s.str());
   }
   nlohmann::json j = plan.found || !plan.points.empty() ? evaluation_json(es, plan.evaluation) : nlohmann::json::object();
@@ -79,10 +81,12 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   for (size_t i = 0; i < plan.points.size(); ++i) {
     const GraspContact& c = plan.model.contacts[i];
     const double fn = planned_fn(plan.evaluation, i);
-    cs.push_back({{"surface", json_vector(plan.uv_rad[i])}, {"point_m", json_vector(plan.points[i].p_B_m)}, {"push_dir", json_vector(c.frame.n_B)},
-                  {"mu", c.frame.mu}, {"model", c.model == ContactModel::kSoft ? "soft" : "point"},
-                  {"normal_force_limit_N", json_number(c.frame.fn_max_N)}, {"planned_normal_force_N", fn},
-                  {"penetration_setpoint_m", json_number(penetration_setpoint_m(c, fn))}});
+    nlohmann::json cj = {{"point_m", json_vector(plan.points[i].p_B_m)}, {"push_dir", json_vector(c.frame.n_B)},
+                         {"mu", c.frame.mu}, {"model", c.model == ContactModel::kSoft ? "soft" : "point"},
+                         {"normal_force_limit_N", json_number(c.frame.fn_max_N)}, {"planned_normal_force_N", fn},
+                         {"penetration_setpoint_m", json_number(penetration_setpoint_m(c, fn))}};
+    if (plan.uv_rad[i].allFinite()) cj["surface"] = json_vector(plan.uv_rad[i]);  // superquadric objects only
+    cs.push_back(cj);
   }
   j["contacts"] = cs;
   nlohmann::json lo = nlohmann::json::array();
@@ -99,8 +103,16 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   in["object"] = object_schema_json(pr.object);
   in["fingertip"] = fingertip_schema_json(pr.tip);
   nlohmann::json ic = nlohmann::json::array();
-  for (size_t i = 0; i < plan.points.size(); ++i)
-    ic.push_back({{"surface", json_vector(plan.uv_rad[i])}, {"mu", pr.mu}, {"model", pr.model == ContactModel::kSoft ? "soft" : "point"}});
+  for (size_t i = 0; i < plan.points.size(); ++i) {
+    nlohmann::json cj = {{"mu", pr.mu}, {"model", pr.model == ContactModel::kSoft ? "soft" : "point"}};
+    if (plan.uv_rad[i].allFinite()) {
+      cj["surface"] = json_vector(plan.uv_rad[i]);
+    } else {  // mesh, composite: the point and its push direction (eval takes the curvature at the closest point)
+      cj["point_m"] = json_vector(plan.points[i].p_B_m);
+      cj["push_dir"] = json_vector(Eigen::Vector3d(-plan.points[i].n_B));
+    }
+    ic.push_back(cj);
+  }
   in["contacts"] = ic;
   nlohmann::json il = nlohmann::json::array();
   for (const auto& l : pr.loads) il.push_back({{"wrench", json_vector(l.w_B)}, {"label", l.label}});
@@ -123,9 +135,10 @@ std::string plan_table(const PlanSetup& setup, const Plan& plan) {
   for (size_t i = 0; i < plan.points.size(); ++i) {
     const GraspContact& c = plan.model.contacts[i];
     const double fn = planned_fn(plan.evaluation, i);
-    char b[300];
-    std::snprintf(b, sizeof b, "%-7zu  % .4f % .4f           % .4f % .4f % .4f   % .3f % .3f % .3f   %-12.4g  %-11s  %s\n", i,
-                  plan.uv_rad[i][0], plan.uv_rad[i][1], plan.points[i].p_B_m[0], plan.points[i].p_B_m[1],
+    char b[300], uv[64];
+    if (plan.uv_rad[i].allFinite()) std::snprintf(uv, sizeof uv, "% .4f % .4f", plan.uv_rad[i][0], plan.uv_rad[i][1]);
+    else std::snprintf(uv, sizeof uv, "  -        -   ");  // a mesh or composite has no (eta, omega)
+    std::snprintf(b, sizeof b, "%-7zu  %s           % .4f % .4f % .4f   % .3f % .3f % .3f   %-12.4g  %-11s  %s\n", i, uv, plan.points[i].p_B_m[0], plan.points[i].p_B_m[1],
                   plan.points[i].p_B_m[2], c.frame.n_B[0], c.frame.n_B[1], c.frame.n_B[2], fn,
                   format_number("%.4g", penetration_setpoint_m(c, fn)).c_str(), format_number("%.4g", c.frame.fn_max_N).c_str());
     o << b;

@@ -60,21 +60,12 @@ onresize = resize; resize();
 }  // namespace
 
 std::string plan_view_html(const PlanSetup& setup, const Plan& plan) {
-  const Superquadric& sq = setup.problem.object.shape;
-  // Mesh on the (eta, omega) grid: fine enough to look smooth, small enough to embed.
-  const int nu = 24, nv = 48;
+  const std::shared_ptr<const Surface> surf = object_surface(setup.problem.object);
+  const SurfaceTriangles st = surf->triangles();
   nlohmann::json verts = nlohmann::json::array(), tris = nlohmann::json::array();
-  for (int i = 0; i <= nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const SurfacePoint sp = surface_point(sq, -kPi / 2 + kPi * i / nu, -kPi + 2 * kPi * j / nv);
-      verts.push_back({sp.p_B_m.x(), sp.p_B_m.y(), sp.p_B_m.z()});
-    }
-  for (int i = 0; i < nu; ++i)
-    for (int j = 0; j < nv; ++j) {
-      const int a = i * nv + j, b = i * nv + (j + 1) % nv, c = (i + 1) * nv + j, d = (i + 1) * nv + (j + 1) % nv;
-      tris.push_back({a, c, b});
-      tris.push_back({b, c, d});
-    }
+  for (const auto& v : st.vertices_m) verts.push_back({v.x(), v.y(), v.z()});
+  // The page's winding convention is the reverse of SurfaceTriangles' (counter-clockwise outside).
+  for (const auto& t : st.triangles) tris.push_back({t[0], t[2], t[1]});
   const GraspEvaluation& ev = plan.evaluation;
   const LoadResult* worst = ev.worst_load >= 0 ? &ev.loads[static_cast<size_t>(ev.worst_load)] : nullptr;
   nlohmann::json cs = nlohmann::json::array();
@@ -88,7 +79,7 @@ std::string plan_view_html(const PlanSetup& setup, const Plan& plan) {
     cs.push_back({{"point_m", {plan.points[i].p_B_m.x(), plan.points[i].p_B_m.y(), plan.points[i].p_B_m.z()}},
                   {"force_N", {f.x(), f.y(), f.z()}}, {"planned_normal_force_N", planned}});
   }
-  const double extent = sq.semi_axes_m.maxCoeff();
+  const double extent = surf->superquadric() ? surf->superquadric()->semi_axes_m.maxCoeff() : surf->extent_m();
   nlohmann::json scene;
   scene["vertices"] = verts;
   scene["triangles"] = tris;

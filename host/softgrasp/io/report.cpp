@@ -33,8 +33,14 @@ nlohmann::json evaluation_json(const EvalSetup& setup, const GraspEvaluation& ev
     const ObjectSpec& o = *setup.object;
     nlohmann::json oj;
     oj["name"] = o.name;
-    oj["semi_axes_m"] = json_vector(o.shape.semi_axes_m);
-    oj["exponents"] = {o.shape.e1, o.shape.e2};
+    const std::shared_ptr<const Surface> surf = object_surface(o);
+    if (surf->superquadric()) {
+      oj["semi_axes_m"] = json_vector(o.shape.semi_axes_m);
+      oj["exponents"] = {o.shape.e1, o.shape.e2};
+    } else {
+      const nlohmann::json shape = surf->schema_json();
+      for (const auto& [k, v] : shape.items()) oj[k] = v;
+    }
     if (o.material) oj["material"] = {{"E_Pa", json_number(o.material->E_Pa)}, {"nu", o.material->nu}};
     if (o.mass_kg) oj["mass_kg"] = *o.mass_kg;
     oj["damage"] = {{"max_pressure_Pa", json_number(o.damage.max_pressure_Pa)},
@@ -83,9 +89,14 @@ std::string evaluation_table(const EvalSetup& setup, const GraspEvaluation& ev) 
   std::ostringstream o;
   if (setup.object) {
     const ObjectSpec& ob = *setup.object;
-    o << "object     " << ob.name << ": superquadric semi-axes " << format_number("%.4g", ob.shape.semi_axes_m[0]) << " "
-      << format_number("%.4g", ob.shape.semi_axes_m[1]) << " " << format_number("%.4g", ob.shape.semi_axes_m[2]) << " m, exponents "
-      << ob.shape.e1 << " " << ob.shape.e2;
+    const std::shared_ptr<const Surface> surf = object_surface(ob);
+    if (surf->superquadric())
+      o << "object     " << ob.name << ": superquadric semi-axes " << format_number("%.4g", ob.shape.semi_axes_m[0]) << " "
+        << format_number("%.4g", ob.shape.semi_axes_m[1]) << " " << format_number("%.4g", ob.shape.semi_axes_m[2]) << " m, exponents "
+        << ob.shape.e1 << " " << ob.shape.e2;
+    else
+      o << "object     " << ob.name << ": " << surf->kind() << " " << nlohmann::json(surf->schema_json()).begin().value().dump() << ", volume "
+        << format_number("%.4g", surf->volume_m3()) << " m^3, extent " << format_number("%.4g", surf->extent_m()) << " m";
     if (ob.mass_kg) o << ", mass " << format_number("%.4g", *ob.mass_kg) << " kg";
     o << "\n";
     if (ob.material) o << "material   E = " << format_number("%.4g", ob.material->E_Pa) << " Pa, nu = " << ob.material->nu << "\n";

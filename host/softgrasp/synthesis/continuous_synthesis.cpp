@@ -41,7 +41,8 @@ struct ContactState {
 class SynthesisNlp : public Ipopt::TNLP {
  public:
   SynthesisNlp(const SynthesisProblem& pr, const std::vector<SurfacePoint>& start)
-      : pr_(pr), k_(pr.k), L_(static_cast<int>(pr.loads.size())), mu_t_(static_cast<size_t>(pr.k), 0.0) {
+      : pr_(pr), surf_(object_surface(pr.object)), k_(pr.k), L_(static_cast<int>(pr.loads.size())),
+        mu_t_(static_cast<size_t>(pr.k), 0.0) {
     free_.assign(static_cast<size_t>(k_), true);
     for (const auto& f : pr.fixed) free_[static_cast<size_t>(f.index)] = false;
     charts_.resize(static_cast<size_t>(k_));
@@ -49,7 +50,7 @@ class SynthesisNlp : public Ipopt::TNLP {
     ab_col_.assign(static_cast<size_t>(k_), -1);
     int col = 0;
     for (int i = 0; i < k_; ++i) {
-      charts_[static_cast<size_t>(i)] = make_chart(start[static_cast<size_t>(i)].p_B_m);
+      charts_[static_cast<size_t>(i)] = surf_->chart_at(start[static_cast<size_t>(i)].p_B_m);
       fixed_sp_[static_cast<size_t>(i)] = start[static_cast<size_t>(i)];
       if (free_[static_cast<size_t>(i)]) { ab_col_[static_cast<size_t>(i)] = col; col += 2; }
     }
@@ -179,7 +180,7 @@ class SynthesisNlp : public Ipopt::TNLP {
         continue;
       }
       const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
-      const ChartPoint cp = chart_point(pr_.object.shape, ch, x[c], x[c + 1]);
+      const ChartPoint cp = surf_->chart_point(ch, x[c], x[c + 1]);
       s.sp = cp.sp;
       s.p = cp.sp.p_B_m;
       s.nu = -cp.sp.n_B;
@@ -190,8 +191,8 @@ class SynthesisNlp : public Ipopt::TNLP {
         for (int d = 0; d < 2; ++d) {
           const double a = x[c] + (d == 0 ? kFdStep : 0), b = x[c + 1] + (d == 1 ? kFdStep : 0);
           const double a2 = x[c] - (d == 0 ? kFdStep : 0), b2 = x[c + 1] - (d == 1 ? kFdStep : 0);
-          s.dfn_max[d] = (fn_max_at(chart_point(pr_.object.shape, ch, a, b).sp) -
-                          fn_max_at(chart_point(pr_.object.shape, ch, a2, b2).sp)) / (2 * kFdStep);
+          s.dfn_max[d] = (fn_max_at(surf_->chart_point(ch, a, b).sp) - fn_max_at(surf_->chart_point(ch, a2, b2).sp)) /
+                         (2 * kFdStep);
         }
       }
     }
@@ -406,6 +407,7 @@ class SynthesisNlp : public Ipopt::TNLP {
   }
 
   const SynthesisProblem& pr_;
+  std::shared_ptr<const Surface> surf_;
   int k_, L_;
   std::vector<double> mu_t_;
   std::vector<bool> free_;

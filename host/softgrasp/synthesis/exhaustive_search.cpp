@@ -359,8 +359,9 @@ bool symmetric_problem(const SynthesisProblem& p, const SurfaceNodes& nodes, int
       if ((b.w_B - r).lpNorm<Eigen::Infinity>() <= tol) { found = true; break; }
     if (!found) return false;
   }
+  const std::shared_ptr<const Surface> surf = object_surface(p.object);
   for (const FixedContact& f : p.fixed) {
-    const SurfacePoint sp = surface_point(p.object.shape, f.uv_rad.x(), f.uv_rad.y());
+    const SurfacePoint sp = fixed_contact_point(p, *surf, f);
     if ((sp.p_B_m.cwiseProduct(s) - sp.p_B_m).lpNorm<Eigen::Infinity>() > kMirrorTol_m) return false;
   }
   for (const auto& mask : allowed)
@@ -374,10 +375,11 @@ std::vector<std::vector<char>> allowed_masks(const SynthesisProblem& p, const Su
                                              const std::vector<int>& slot_contact,
                                              const std::vector<SurfacePoint>& fixed_points) {
   std::vector<std::vector<char>> a(slot_contact.size(), std::vector<char>(nodes.points.size(), 0));
+  const std::shared_ptr<const Surface> surf = object_surface(p.object);
   for (size_t s = 0; s < slot_contact.size(); ++s)
     for (size_t i = 0; i < nodes.points.size(); ++i) {
       const SurfacePoint& sp = nodes.points[i];
-      bool ok = contact_allowed(p, slot_contact[s], sp.n_B);
+      bool ok = contact_allowed(p, *surf, slot_contact[s], sp);
       for (const SurfacePoint& f : fixed_points)
         if (ok && p.min_distance_m > 0 && (f.p_B_m - sp.p_B_m).norm() < p.min_distance_m) ok = false;
       a[s][i] = ok ? 1 : 0;
@@ -395,7 +397,8 @@ std::vector<int> free_slots(const SynthesisProblem& p) {
 
 std::vector<SurfacePoint> fixed_points(const SynthesisProblem& p) {
   std::vector<SurfacePoint> v;
-  for (const auto& f : p.fixed) v.push_back(surface_point(p.object.shape, f.uv_rad.x(), f.uv_rad.y()));
+  const std::shared_ptr<const Surface> surf = object_surface(p.object);
+  for (const auto& f : p.fixed) v.push_back(fixed_contact_point(p, *surf, f));
   return v;
 }
 
@@ -695,7 +698,11 @@ Setup make_setup(const SynthesisProblem& p, const SurfaceNodes& nodes, const Exh
   s.L = static_cast<int>(p.loads.size());
   s.crit = p.criterion;
   s.min_d2 = p.min_distance_m * p.min_distance_m;
-  s.scale_m = p.object.shape.semi_axes_m.maxCoeff();
+  {
+    const std::shared_ptr<const Surface> surf = object_surface(p.object);
+    const Superquadric* sq = surf->superquadric();
+    s.scale_m = sq ? sq->semi_axes_m.maxCoeff() : surf->extent_m();
+  }
   for (const LoadCase& l : p.loads) { s.loads.push_back(load_data(l.w_B)); s.wrench.push_back(l.w_B); }
 
   s.node_contact = make_grasp_model(p, nodes.points).contacts;
@@ -882,7 +889,7 @@ std::vector<int> problem_symmetries(const SynthesisProblem& p, const SurfaceNode
 ExhaustiveResult exhaustive_search(const SynthesisProblem& problem, const ExhaustiveOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   check_synthesis_problem(problem);
-  SurfaceNodes nodes = sample_surface(problem.object.shape, options.n_nodes, options.use_symmetry);
+  SurfaceNodes nodes = sample_surface(*object_surface(problem.object), options.n_nodes, options.use_symmetry);
   ExhaustiveResult r = exhaustive_search(problem, nodes, options);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

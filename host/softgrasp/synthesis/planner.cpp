@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "softgrasp/contact/hertz.hpp"
@@ -20,13 +21,16 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // Exact quality of a grasp (worst load, margin off): inf when infeasible or not stable.
 double exact_quality(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts, ForceSolverWorkspace& ws) {
   if (pr.min_distance_m > 0 && min_pairwise_distance_m(pts) < pr.min_distance_m * (1 - 1e-9)) return kInf;
-  for (size_t i = 0; i < pts.size(); ++i)
+  const std::shared_ptr<const Surface> surf = object_surface(pr.object);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (!surf->admissible(pts[i])) return kInf;  // a composite's excluded part or inner seam
     if (!contact_allowed(pr, static_cast<int>(i), pts[i].n_B)) {
       // Allow what the NLP reaches on a zone's boundary (its constraint tolerance).
       bool near = true;
       for (const auto& z : pr.exclusions) near = near && pts[i].n_B.dot(z.axis_B) <= std::cos(z.half_angle_rad) + 1e-6;
       if (!near) return kInf;
     }
+  }
   EvalOptions eo;
   eo.compute_margin = false;
   const GraspModel model = make_grasp_model(pr, pts);
@@ -82,15 +86,15 @@ std::vector<SurfacePoint> compass_search(const SynthesisProblem& pr, std::vector
   for (const auto& f : pr.fixed) fixed[static_cast<size_t>(f.index)] = true;
   cost = stiffness_cost(pr, pts, ws);
   evaluations = 1;
+  const std::shared_ptr<const Surface> surf = object_surface(pr.object);
   for (double step = 0.2; step > 2e-3 && evaluations < 600; ) {
     bool improved = false;
     for (int i = 0; i < pr.k && !improved; ++i) {
       if (fixed[static_cast<size_t>(i)]) continue;
-      const SurfaceChart ch = make_chart(pts[static_cast<size_t>(i)].p_B_m);
+      const SurfaceChart ch = surf->chart_at(pts[static_cast<size_t>(i)].p_B_m);
       for (int d = 0; d < 4 && !improved; ++d) {
         std::vector<SurfacePoint> trial = pts;
-        trial[static_cast<size_t>(i)] = chart_point(pr.object.shape, ch, d == 0 ? step : d == 1 ? -step : 0,
-                                                    d == 2 ? step : d == 3 ? -step : 0).sp;
+        trial[static_cast<size_t>(i)] = surf->chart_point(ch, d == 0 ? step : d == 1 ? -step : 0, d == 2 ? step : d == 3 ? -step : 0).sp;
         const double c = stiffness_cost(pr, trial, ws);
         ++evaluations;
         if (c < cost) { cost = c; pts = trial; improved = true; }
@@ -204,7 +208,10 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
     plan.seconds = seconds_since(t0);
     return plan;
   }
-  for (const auto& sp : plan.points) plan.uv_rad.push_back(surface_coordinates(pr.object.shape, sp.p_B_m));
+  const std::shared_ptr<const Surface> surf = object_surface(pr.object);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& sp : plan.points)
+    plan.uv_rad.push_back(surf->superquadric() ? surface_coordinates(*surf->superquadric(), sp.p_B_m) : Eigen::Vector2d(nan, nan));
   plan.model = make_grasp_model(pr, plan.points);
   plan.evaluation = evaluate_grasp(plan.model, EvalOptions{}, ws);
   plan.stability = assess_stability(plan.model, plan.evaluation);

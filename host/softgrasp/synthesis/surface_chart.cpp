@@ -8,11 +8,7 @@ namespace softgrasp {
 SurfaceChart make_chart(const Eigen::Vector3d& p_B_m) {
   SurfaceChart c;
   c.s0_B = p_B_m.normalized();
-  Eigen::Index axis = 0;
-  c.s0_B.cwiseAbs().minCoeff(&axis);
-  const Eigen::Vector3d e = Eigen::Vector3d::Unit(axis);
-  c.e1_B = (e - e.dot(c.s0_B) * c.s0_B).normalized();
-  c.e2_B = c.s0_B.cross(c.e1_B);
+  chart_basis(c.s0_B, c.e1_B, c.e2_B);
   return c;
 }
 

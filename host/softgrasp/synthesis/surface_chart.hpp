@@ -21,25 +21,15 @@
 #include <Eigen/Core>
 
 #include "softgrasp/geometry/superquadric.hpp"
+#include "softgrasp/geometry/surface.hpp"  // SurfaceChart, ChartPoint (shared by every surface kind)
 
 namespace softgrasp {
-
-struct SurfaceChart {
-  Eigen::Vector3d s0_B{0, 0, 1};  ///< unit centre direction
-  Eigen::Vector3d e1_B{1, 0, 0};  ///< unit tangent basis of the chart, orthogonal to s0
-  Eigen::Vector3d e2_B{0, 1, 0};
-};
 
 /// Chart centred on the direction of p_B_m (any non-zero vector).
 SurfaceChart make_chart(const Eigen::Vector3d& p_B_m);
 
-struct ChartPoint {
-  SurfacePoint sp;                      ///< position, normal, curvatures (dp_duv/dn_duv: chart-free)
-  Eigen::Matrix<double, 3, 2> dp_dab;   ///< d p / d(a, b) [m]
-  Eigen::Matrix<double, 3, 2> dn_dab;   ///< d n / d(a, b) [1]
-};
-
-/// Surface point at chart coordinates (a, b) (dimensionless).
+/// Surface point at chart coordinates (a, b) (dimensionless). The superquadric's centre is the
+/// origin: chart.centre_B is not used.
 ChartPoint chart_point(const Superquadric& sq, const SurfaceChart& chart, double a, double b);
 
 }  // namespace softgrasp

@@ -46,16 +46,17 @@ int zero_mask(const Eigen::Vector3d& p) {
   return (p.x() == 0.0 ? 1 : 0) | (p.y() == 0.0 ? 2 : 0) | (p.z() == 0.0 ? 4 : 0);
 }
 
-SurfaceNodes sample_plain(const Superquadric& sq, int n, int M) {
-  const std::vector<Eigen::Vector3d> dirs = sphere_directions(M);
-  std::vector<Eigen::Vector3d> cand(dirs.size());
-  for (size_t i = 0; i < dirs.size(); ++i) cand[i] = radial_point(sq, dirs[i]);
+// Farthest-point selection of n nodes among the candidates; point(q) gives a node's geometry.
+template <typename PointFn>
+SurfaceNodes farthest_points(const std::vector<Eigen::Vector3d>& cand, int n, PointFn&& point) {
   std::vector<double> d2(cand.size(), std::numeric_limits<double>::infinity());
   SurfaceNodes out;
-  size_t next = 0;  // the first Fibonacci direction (near the -z pole) starts the selection
+  if (cand.empty()) return out;
+  n = std::min<int>(n, static_cast<int>(cand.size()));
+  size_t next = 0;  // the first candidate (the first Fibonacci direction, near the -z pole) starts
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector3d q = cand[next];
-    out.points.push_back(point_on_surface(sq, q));
+    out.points.push_back(point(q));
     size_t best = 0;
     double best_d = -1;
     for (size_t i = 0; i < cand.size(); ++i) {
@@ -65,6 +66,13 @@ SurfaceNodes sample_plain(const Superquadric& sq, int n, int M) {
     next = best;
   }
   return out;
+}
+
+SurfaceNodes sample_plain(const Superquadric& sq, int n, int M) {
+  const std::vector<Eigen::Vector3d> dirs = sphere_directions(M);
+  std::vector<Eigen::Vector3d> cand(dirs.size());
+  for (size_t i = 0; i < dirs.size(); ++i) cand[i] = radial_point(sq, dirs[i]);
+  return farthest_points(cand, n, [&](const Eigen::Vector3d& q) { return point_on_surface(sq, q); });
 }
 
 SurfaceNodes sample_symmetric(const Superquadric& sq, int n, int M) {
@@ -148,6 +156,14 @@ SurfaceNodes sample_surface(const Superquadric& sq, int n, bool symmetric, const
   const long m = std::max<long>(options.min_candidates, static_cast<long>(options.candidates_per_node) * n);
   const int M = static_cast<int>(std::min<long>(m, 4'000'000));
   return symmetric ? sample_symmetric(sq, n, M) : sample_plain(sq, n, M);
+}
+
+SurfaceNodes sample_surface(const Surface& surface, int n, bool symmetric, const SamplingOptions& options) {
+  if (const Superquadric* sq = surface.superquadric()) return sample_surface(*sq, n, symmetric, options);
+  if (n < 1) throw std::invalid_argument("sample_surface: n = " + std::to_string(n) + ", give at least one node");
+  const long m = std::max<long>(options.min_candidates, static_cast<long>(options.candidates_per_node) * n);
+  const std::vector<Eigen::Vector3d> cand = surface.candidates(static_cast<int>(std::min<long>(m, 4'000'000)));
+  return farthest_points(cand, n, [&](const Eigen::Vector3d& q) { return surface.point_at(q); });
 }
 
 std::vector<double> nearest_neighbour_distances_m(const SurfaceNodes& nodes) {

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "softgrasp/geometry/superquadric.hpp"
+#include "softgrasp/geometry/surface.hpp"
 #include "softgrasp/grasp/force_problem.hpp"
 
 namespace softgrasp {
@@ -61,6 +62,11 @@ struct SamplingOptions {
 /// n near-uniform nodes (n >= 1). symmetric: see the header comment (count may exceed n by
 /// up to 7). Throws std::invalid_argument for n < 1.
 SurfaceNodes sample_surface(const Superquadric& sq, int n, bool symmetric, const SamplingOptions& options = {});
+
+/// The same for any surface: a superquadric as above; any other kind (mesh, composite) by
+/// farthest-point selection among its candidates (Surface::candidates), never symmetric (a scan
+/// is not exactly symmetric). At most the candidate count of nodes.
+SurfaceNodes sample_surface(const Surface& surface, int n, bool symmetric, const SamplingOptions& options = {});
 
 /// Nearest-neighbour distance of every node [m] (O(n^2); for tests and reports).
 std::vector<double> nearest_neighbour_distances_m(const SurfaceNodes& nodes);

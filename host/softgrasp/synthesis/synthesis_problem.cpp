@@ -20,6 +20,9 @@ void check_synthesis_problem(const SynthesisProblem& p) {
     if (f.index < 0 || f.index >= p.k) throw std::invalid_argument("fixed contact index " + std::to_string(f.index) + " outside 0.." + std::to_string(p.k - 1));
     if (seen[static_cast<size_t>(f.index)]) throw std::invalid_argument("fixed contact index " + std::to_string(f.index) + " given twice");
     seen[static_cast<size_t>(f.index)] = true;
+    if (!f.point_B_m && p.object.surface && !p.object.surface->superquadric())
+      throw std::invalid_argument("fixed contact " + std::to_string(f.index) + ": surface coordinates need a superquadric object; give point_m for a " +
+                                  p.object.surface->kind());
   }
 }
 
@@ -40,6 +43,20 @@ bool contact_allowed(const SynthesisProblem& p, int index, const Eigen::Vector3d
     if (n_B.dot(f.axis_B) < std::cos(f.half_angle_rad)) return false;
   }
   return true;
+}
+
+bool contact_allowed(const SynthesisProblem& p, const Surface& surface, int index, const SurfacePoint& sp) {
+  return contact_allowed(p, index, sp.n_B) && surface.admissible(sp);
+}
+
+SurfacePoint fixed_contact_point(const SynthesisProblem& p, const Surface& surface, const FixedContact& f) {
+  (void)p;
+  if (f.point_B_m) return surface.point_at(surface.closest(*f.point_B_m).p_B_m);
+  const Superquadric* sq = surface.superquadric();
+  if (!sq)
+    throw std::invalid_argument("fixed contact " + std::to_string(f.index) + ": surface coordinates need a superquadric object; give point_m for a " +
+                                surface.kind());
+  return surface_point(*sq, f.uv_rad.x(), f.uv_rad.y());
 }
 
 double min_pairwise_distance_m(const std::vector<SurfacePoint>& points) {

@@ -35,10 +35,14 @@ struct FingerPatch {
   double half_angle_rad = 3.14159265358979323846;
 };
 
-/// A contact that is not optimised: given surface coordinates (eta, omega) [rad].
+/// A contact that is not optimised: given surface coordinates (eta, omega) [rad] (superquadric
+/// objects), or a point whose closest surface point it is (any surface).
 struct FixedContact {
   int index = 0;                     ///< which of the k contacts
   Eigen::Vector2d uv_rad{0, 0};
+  std::optional<Eigen::Vector3d> point_B_m;  ///< when set, used instead of uv_rad [m]
+  FixedContact() = default;
+  FixedContact(int i, const Eigen::Vector2d& uv) : index(i), uv_rad(uv) {}
 };
 
 struct SynthesisProblem {
@@ -65,6 +69,14 @@ GraspModel make_grasp_model(const SynthesisProblem& p, const std::vector<Surface
 /// True when a surface point with outward normal n_B may hold contact `index` (exclusion zones
 /// and that contact's patch).
 bool contact_allowed(const SynthesisProblem& p, int index, const Eigen::Vector3d& n_B);
+
+/// contact_allowed on the point's normal, and the surface's own admissibility (a composite's
+/// excluded parts and inner seams, Surface::admissible).
+bool contact_allowed(const SynthesisProblem& p, const Surface& surface, int index, const SurfacePoint& sp);
+
+/// The surface point of a fixed contact (throws std::invalid_argument for surface coordinates
+/// on an object that is not a superquadric).
+SurfacePoint fixed_contact_point(const SynthesisProblem& p, const Surface& surface, const FixedContact& f);
 
 /// Smallest pairwise distance of the points [m] (inf for fewer than two).
 double min_pairwise_distance_m(const std::vector<SurfacePoint>& points);
