@@ -3,6 +3,9 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "softgrasp/comm/channels.hpp"
+#include "softgrasp/comm/lcm_util.hpp"
+#include "softgrasp/comm/plan_message.hpp"
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/io/document.hpp"
 #include "softgrasp/io/eval_input.hpp"
@@ -13,9 +16,9 @@
 softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   using namespace softgrasp;
   struct Args {
-    std::string method, criterion, out, view;
+    std::string method, criterion, out, view, lcm_url = channels::kDefaultUrl;
     int nodes = 0, starts = 0, k = 0;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, publish = false;
   };
   auto a = std::make_shared<Args>();
   cli::Command c;
@@ -32,6 +35,8 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   p->add_option("--out", a->out, "also write the plan as JSON to this file (softgrasp eval reads it back)");
   p->add_option("--view", a->view, "write a self-contained HTML 3D view of the object, contacts and forces");
   p->add_flag("--quiet", a->quiet, "no progress bar");
+  p->add_flag("--publish", a->publish, "publish the plan on LCM (grasp_plan_t on SOFTGRASP_PLAN)");
+  p->add_option("--lcm-url", a->lcm_url, "LCM provider of --publish (default udpm://239.255.76.67:7667?ttl=0)");
   c.run = [a, file = c.file]() {
     PlanSetup setup = read_plan_input(load_document(*file));
     if (!a->method.empty()) setup.options.method = parse_plan_method(a->method, "--method");
@@ -44,13 +49,20 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
       setup.problem.k = a->k;
     }
     setup.options.quiet = a->quiet || a->json;
+    auto lcm = a->publish ? comm::open_lcm(a->lcm_url) : nullptr;  // a bad URL fails before the work
     const Plan plan = plan_grasp(setup.problem, setup.options);
     const nlohmann::json j = plan_json(setup, plan);
     if (!a->out.empty()) cli::write_file_atomically(a->out, j.dump(2) + "\n");
     if (!a->view.empty() && plan.found) cli::write_file_atomically(a->view, plan_view_html(setup, plan));
+    if (lcm && plan.found) {
+      grasp_plan_t msg = comm::plan_message_from_json(j, *file);
+      msg.utime = comm::utime_now();
+      if (lcm->publish(channels::kPlan, &msg) != 0) throw std::runtime_error("publishing the plan on LCM " + a->lcm_url + " failed");
+    }
     std::string text = a->json ? j.dump(2) + "\n" : plan_table(setup, plan);
     if (!a->json && !a->out.empty()) text += "plan       written to " + a->out + "\n";
     if (!a->json && !a->view.empty() && plan.found) text += "view       written to " + a->view + " (open it in a browser)\n";
+    if (!a->json && lcm && plan.found) text += "plan       published on " + std::string(channels::kPlan) + " (" + a->lcm_url + ")\n";
     cli::print(text);
     return plan.found ? cli::kExitOk : cli::kExitInfeasible;
   };

@@ -15,10 +15,7 @@
 
 #include "softgrasp/can/sim_bus.hpp"
 #include "softgrasp/common/error.hpp"
-// slcan.h has no extern "C" guard of its own (firmware C header).
-extern "C" {
 #include "softgrasp_fw/slcan.h"
-}
 
 namespace softgrasp {
 

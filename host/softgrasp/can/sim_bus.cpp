@@ -16,10 +16,7 @@
 #include <thread>
 
 #include "softgrasp/common/error.hpp"
-// slcan.h has no extern "C" guard of its own (firmware C header).
-extern "C" {
 #include "softgrasp_fw/slcan.h"
-}
 
 namespace softgrasp {
 

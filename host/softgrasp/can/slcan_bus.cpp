@@ -7,10 +7,7 @@
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/serial/serial_port.hpp"
-// slcan.h has no extern "C" guard of its own (firmware C header).
-extern "C" {
 #include "softgrasp_fw/slcan.h"
-}
 
 namespace softgrasp {
 
@@ -76,7 +73,9 @@ class SlcanBus final : public CanBus {
     }
   }
 
-  int poll_fd() const override { return -1; }  // SerialPort exposes no descriptor
+  // The serial descriptor: readable when new bytes arrive. Lines already buffered here are not
+  // signalled by it, so callers drain with receive(f, 0) after each wake-up.
+  int poll_fd() const override { return port_->fd(); }
   const std::string& url() const override { return url_; }
   CanBusStats stats() const override { return stats_; }
 

@@ -66,6 +66,10 @@ class LibSerialPort final : public SerialPort {
   void flush_input() override { sp_flush(port_, SP_BUF_INPUT); }
   bool set_dtr(bool on) override { return sp_set_dtr(port_, on ? SP_DTR_ON : SP_DTR_OFF) == SP_OK; }
   bool set_rts(bool on) override { return sp_set_rts(port_, on ? SP_RTS_ON : SP_RTS_OFF) == SP_OK; }
+  int fd() const override {
+    int fd = -1;
+    return sp_get_port_handle(port_, &fd) == SP_OK ? fd : -1;
+  }
   const std::string& name() const override { return name_; }
 
  private:

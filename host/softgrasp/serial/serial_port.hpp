@@ -55,6 +55,8 @@ class SerialPort {
   virtual bool set_dtr(bool on) = 0;
   virtual bool set_rts(bool on) = 0;
   virtual const std::string& name() const = 0;
+  // The OS descriptor, for poll() in event loops (SLCAN's poll_fd); -1 when there is none.
+  virtual int fd() const { return -1; }
 };
 
 std::unique_ptr<SerialPort> open_serial_port(const std::string& name, const SerialSettings& s);

@@ -28,6 +28,10 @@
 #include "softgrasp_fw/servo_map.h"
 #include "softgrasp_fw/supervisor.h"
 
+#ifdef __cplusplus
+extern "C" { /* the host links the portable core too (comm, sim tests) */
+#endif
+
 #define SG_TICK_HZ 1000u
 #define SG_TICK_S 0.001f
 
@@ -93,5 +97,9 @@ void sg_hand_servo_rx(sg_hand_t *h, uint8_t finger, const uint8_t *bytes, size_t
 #define SG_CAN_EVENT_RX_OVERFLOW 0x2u
 void sg_hand_can_event(sg_hand_t *h, uint32_t events);
 void sg_hand_tick(sg_hand_t *h, uint32_t now_ms);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
 
 #endif

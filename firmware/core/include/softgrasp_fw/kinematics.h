@@ -17,6 +17,10 @@
 
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" { /* the host links the portable core too (comm, sim tests) */
+#endif
+
 #define SG_MAX_JOINTS 4u
 
 typedef enum sg_joint_type { SG_JOINT_REVOLUTE = 0, SG_JOINT_PRISMATIC = 1 } sg_joint_type_t;
@@ -66,5 +70,9 @@ static inline void sg_mat3_vec(const float R[3][3], const float v[3], float out[
 void sg_mat3_mul(const float A[3][3], const float B[3][3], float out[3][3]);
 /** Rodrigues rotation about unit axis a by angle q [rad]. */
 void sg_rot_axis(const float a[3], float q_rad, float R[3][3]);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
 
 #endif

@@ -12,6 +12,10 @@
 
 #include "softgrasp_fw/hand_protocol.h"
 
+#ifdef __cplusplus
+extern "C" { /* the host's CAN library compiles this codec too (host/softgrasp/can) */
+#endif
+
 #define SG_SLCAN_MAX_LINE 22u /* t + 3 + 1 + 16 + CR = 21, plus one spare */
 
 typedef enum sg_slcan_rx {
@@ -33,5 +37,9 @@ bool sg_slcan_decode(const char *line, size_t n, sg_can_frame_t *out);
 void sg_slcan_parser_reset(sg_slcan_parser_t *p);
 /** Streaming: feed bytes one at a time; CR (or LF) ends a line; empty lines are ignored. */
 sg_slcan_rx_t sg_slcan_feed(sg_slcan_parser_t *p, uint8_t byte, sg_can_frame_t *out);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
 
 #endif

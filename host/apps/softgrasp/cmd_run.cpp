@@ -1,0 +1,86 @@
+// softgrasp run PLAN.json [--lcm-url URL] [--timeout S] [--object-position X,Y,Z] [--target
+// penetration|force] [--hold S] ...: execute a grasp plan on the hand over LCM through
+// softgrasp-bridge (host/softgrasp/comm/plan_runner.hpp), with a live table of planned versus
+// measured normal force per finger. Exit 0 the plan was executed, 1 the hand faulted, refused
+// or never reached contact (the message says which), 2 bad plan or arguments.
+#include <poll.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "command.hpp"
+#include "softgrasp/comm/channels.hpp"
+#include "softgrasp/comm/lcm_util.hpp"
+#include "softgrasp/comm/plan_message.hpp"
+#include "softgrasp/comm/plan_runner.hpp"
+#include "softgrasp/common/error.hpp"
+
+softgrasp::cli::Command add_run_command(CLI::App& parent) {
+  using namespace softgrasp;
+  struct Args {
+    std::string lcm_url = channels::kDefaultUrl, target = "penetration";
+    std::vector<double> position{0.0, 0.0, 0.09};
+    double timeout_s = 30, hold_s = 2, approach_s = 2, contact_s = 5, force_limit_N = 0, hand_timeout_s = 2;
+    bool tare = false;
+  };
+  auto a = std::make_shared<Args>();
+  cli::Command c;
+  c.file = std::make_shared<std::string>();
+  CLI::App* p = parent.add_subcommand("run", "Execute a grasp plan on the hand over LCM (approach, grasp, hold, release)");
+  c.app = p;
+  p->add_option("PLAN", *c.file, "plan written by softgrasp plan --out (format softgrasp-plan/1)")->required();
+  p->add_option("--lcm-url", a->lcm_url, "LCM provider (default udpm://239.255.76.67:7667?ttl=0)");
+  p->add_option("--timeout", a->timeout_s, "give up (exit 1) after this many seconds in all (default 30)")->check(CLI::PositiveNumber);
+  p->add_option("--object-position", a->position, "object centre in the hand frame, X,Y,Z [m] (default 0,0,0.09)")
+      ->delimiter(',')->expected(3);
+  p->add_option("--target", a->target, "command the plan's penetration setpoints (default) or its planned normal forces: penetration|force");
+  p->add_option("--hold", a->hold_s, "seconds to hold before releasing (default 2)")->check(CLI::NonNegativeNumber);
+  p->add_option("--approach", a->approach_s, "longest approach before grasping [s] (default 2)")->check(CLI::NonNegativeNumber);
+  p->add_option("--contact-timeout", a->contact_s, "seconds of GRASP allowed to reach the planned forces (default 5)")->check(CLI::PositiveNumber);
+  p->add_option("--force-limit", a->force_limit_N, "normal force limit per finger [N] (default: the plan's damage limits)")->check(CLI::NonNegativeNumber);
+  p->add_option("--hand-timeout", a->hand_timeout_s, "seconds without hand status before the run fails (default 2)")->check(CLI::PositiveNumber);
+  p->add_flag("--tare", a->tare, "re-tare the fingertip F/T sensors before the approach");
+  c.run = [a, file = c.file]() {
+    const grasp_plan_t plan = comm::read_plan_message(*file);
+    comm::RunOptions opt;
+    if (a->target != "penetration" && a->target != "force") throw InputError("--target", "expected penetration or force, got '" + a->target + "'");
+    opt.force_target = a->target == "force";
+    for (int i = 0; i < 3; ++i) {
+      if (!std::isfinite(a->position[static_cast<size_t>(i)])) throw InputError("--object-position", "not a finite number");
+      opt.object_position_m[i] = a->position[static_cast<size_t>(i)];
+    }
+    opt.hold_s = a->hold_s;
+    opt.approach_s = a->approach_s;
+    opt.contact_timeout_s = a->contact_s;
+    opt.force_limit_N = a->force_limit_N;
+    opt.hand_timeout_s = a->hand_timeout_s;
+    opt.tare = a->tare;
+    auto lcm = comm::open_lcm(a->lcm_url);
+    comm::PlanRunner runner(*lcm, plan, opt, [](const std::string& s) { cli::print(s + "\n"); });
+    cli::print("run " + *file + ": " + std::to_string(plan.num_contacts) + " contacts on LCM " + a->lcm_url + "\n");
+    const int64_t t0 = comm::monotonic_us();
+    bool aborted = false;
+    while (!runner.step(comm::monotonic_us())) {
+      const int64_t t = comm::monotonic_us() - t0;
+      if (t > static_cast<int64_t>(a->timeout_s * 1e6) && !aborted) {
+        aborted = true;  // release the hand before exiting
+        char why[64];
+        std::snprintf(why, sizeof why, "gave up after --timeout %g s", a->timeout_s);
+        runner.abort(why);
+      }
+      if (t > static_cast<int64_t>((a->timeout_s + opt.release_timeout_s + 1.0) * 1e6)) break;
+      pollfd pf{runner.lcm_fd(), POLLIN, 0};
+      poll(&pf, 1, 5);
+    }
+    if (runner.exit_code() != 0 || !runner.finished()) {
+      std::cerr << "softgrasp run: " << runner.message() << "\n";
+      return cli::kExitInfeasible;
+    }
+    char b[96];
+    std::snprintf(b, sizeof b, "; held within %.1f %% of the planned normal forces\n", 100.0 * runner.hold_max_rel_error());
+    cli::print(runner.message() + b);
+    return cli::kExitOk;
+  };
+  return c;
+}

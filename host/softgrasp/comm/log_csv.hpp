@@ -1,0 +1,44 @@
+// `softgrasp log2csv LOG --out DIR`: an LCM log file (lcm-logger's event log) decoded into one
+// CSV per channel with the generated types. The decoder is chosen per message by its 8-byte
+// fingerprint (a table of every softgrasp type), so channel names do not matter; each row
+// starts with t_s (log time since the first event [s]) and the message's utime, then the
+// fields flattened with their names and units: arrays as name_i, name_i_j (grasp_plan_t: one
+// row per contact). Unknown types, malformed messages and a channel that changes type are
+// counted and reported, never fatal.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace softgrasp::comm {
+
+struct LogCsvChannel {
+  std::string type;   // "hand_state_t"
+  std::string file;   // path of its CSV
+  int64_t rows = 0;
+};
+
+struct LogCsvResult {
+  int64_t events = 0;
+  int64_t unknown_type = 0;   // fingerprint of no softgrasp type (e.g. someone else's channel)
+  int64_t malformed = 0;      // truncated, trailing bytes, or a channel whose type changed
+  std::map<std::string, LogCsvChannel> channels;
+  std::vector<std::string> notes;  // one line per skipped channel or problem
+};
+
+/// Decodes log_path into out_dir/<CHANNEL>.csv (the directory is created if missing; every
+/// file is written atomically). Throws InputError naming the file when it is not an LCM log.
+LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir);
+
+/// Type names and fingerprints of every message type the decoder knows.
+std::vector<std::pair<std::string, int64_t>> known_types();
+
+/// Draws out_dir/forces.png (normal force and force components per finger, from the
+/// fingertip_wrench_t channel) and out_dir/joints.png (joint angles per finger, from the
+/// hand_state_t channel) through io/plot.hpp. Returns the PNG paths written; throws
+/// InputError when the log held neither channel.
+std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& out_dir);
+
+}  // namespace softgrasp::comm

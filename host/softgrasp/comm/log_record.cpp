@@ -1,0 +1,160 @@
+#include "softgrasp/comm/log_record.hpp"
+
+#include <fcntl.h>
+#include <regex.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "softgrasp/comm/channels.hpp"
+#include "softgrasp/comm/lcm_util.hpp"
+#include "softgrasp/common/error.hpp"
+
+extern char** environ;
+
+namespace softgrasp::comm {
+namespace {
+
+bool executable(const std::string& p) { return !p.empty() && access(p.c_str(), X_OK) == 0; }
+
+std::string find_logger(const std::string& wanted) {
+  if (!wanted.empty()) return wanted;
+#ifdef SOFTGRASP_LCM_LOGGER
+  if (executable(SOFTGRASP_LCM_LOGGER)) return SOFTGRASP_LCM_LOGGER;
+#endif
+  if (const char* path = std::getenv("PATH")) {
+    std::string s = path;
+    size_t b = 0;
+    while (b <= s.size()) {
+      const size_t e = s.find(':', b);
+      const std::string dir = s.substr(b, e == std::string::npos ? std::string::npos : e - b);
+      if (executable(dir + "/lcm-logger")) return dir + "/lcm-logger";
+      if (e == std::string::npos) break;
+      b = e + 1;
+    }
+  }
+  throw InputError("", "lcm-logger not found: install Debian's liblcm-bin (make deps)");
+}
+
+std::string slurp(const std::string& p) {
+  std::string s;
+  if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
+    char b[512];
+    size_t n;
+    while ((n = std::fread(b, 1, sizeof b, f)) > 0 && s.size() < 4096) s.append(b, n);
+    std::fclose(f);
+  }
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+// Waits up to timeout_us for the child; true when it exited (status in *st).
+bool wait_child(pid_t pid, int64_t timeout_us, int* st) {
+  const int64_t end = monotonic_us() + timeout_us;
+  while (true) {
+    const pid_t r = waitpid(pid, st, WNOHANG);
+    if (r == pid) return true;
+    if (r < 0 && errno != EINTR) return true;
+    if (monotonic_us() >= end) return false;
+    usleep(10000);
+  }
+}
+
+}  // namespace
+
+LogRecordResult summarize_lcm_log(const std::string& path) {
+  struct stat sb{};
+  if (stat(path.c_str(), &sb) != 0) throw InputError("", "cannot read '" + path + "'");
+  LogRecordResult r;
+  if (sb.st_size == 0) return r;
+  lcm::LogFile log(path, "r");
+  if (!log.good()) throw InputError("", "cannot open '" + path + "' as an LCM log");
+  int64_t t0 = -1, t1 = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++r.events;
+    ++r.per_channel[ev->channel];
+    if (t0 < 0) t0 = ev->timestamp;
+    t1 = ev->timestamp;
+  }
+  r.seconds = t0 < 0 ? 0 : static_cast<double>(t1 - t0) / 1e6;
+  return r;
+}
+
+LogRecordResult record_lcm_log(const std::string& path, const LogRecordOptions& opt) {
+  const std::string url = opt.lcm_url.empty() ? channels::kDefaultUrl : opt.lcm_url;
+  const std::string rx = opt.channels_regex.empty() ? channels::kAllRegex : opt.channels_regex;
+  regex_t re;
+  const int rc = regcomp(&re, rx.c_str(), REG_EXTENDED | REG_NOSUB);
+  if (rc != 0) {
+    char b[128];
+    regerror(rc, &re, b, sizeof b);
+    throw InputError("--channels", "'" + rx + "' is not a regular expression: " + b);
+  }
+  regfree(&re);
+  if (url.find("://") == std::string::npos) throw InputError("--lcm-url", "'" + url + "' is not an LCM URL (udpm://GROUP:PORT?ttl=0, file://PATH)");
+  const std::string logger = find_logger(opt.logger);
+  // lcm-logger -i appends ".00" to its base name (".01" if taken): a unique base beside path.
+  const std::string base = path + ".part-" + std::to_string(getpid());
+  const std::string written = base + ".00", errfile = base + ".stderr";
+  {
+    std::FILE* probe = std::fopen(written.c_str(), "wb");
+    if (!probe) throw InputError("", "cannot write beside '" + path + "': " + std::strerror(errno));
+    std::fclose(probe);
+    std::remove(written.c_str());
+  }
+  const std::string a_url = "--lcm-url=" + url;
+  std::vector<std::string> args = {logger, a_url, "-i", "-c", rx, base};
+  std::vector<char*> argv;
+  for (std::string& s : args) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, errfile.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int sp = posix_spawn(&pid, logger.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (sp != 0) throw InputError("", "cannot start " + logger + ": " + std::strerror(sp));
+  const int64_t t0 = monotonic_us();
+  int st = 0;
+  bool exited = false;
+  while (!exited) {
+    if (opt.stop && *opt.stop) break;
+    if (opt.duration_s > 0 && monotonic_us() - t0 >= static_cast<int64_t>(opt.duration_s * 1e6)) break;
+    exited = wait_child(pid, 20000, &st);
+  }
+  const double seconds = static_cast<double>(monotonic_us() - t0) / 1e6;
+  if (exited) {  // lcm-logger gave up on its own: a URL it cannot open, a file it cannot write
+    const std::string why = slurp(errfile);
+    std::remove(errfile.c_str());
+    std::remove(written.c_str());
+    throw InputError("--lcm-url", "lcm-logger stopped after " + std::to_string(seconds).substr(0, 4) + " s" +
+                                      (why.empty() ? std::string("") : ": " + why) + " (URL " + url + ")");
+  }
+  kill(pid, SIGINT);
+  if (!wait_child(pid, 3000000, &st)) {
+    kill(pid, SIGKILL);
+    wait_child(pid, 1000000, &st);
+  }
+  std::remove(errfile.c_str());
+  struct stat sb{};
+  if (stat(written.c_str(), &sb) != 0) throw InputError("", "lcm-logger wrote no log (expected " + written + ")");
+  if (std::rename(written.c_str(), path.c_str()) != 0) {
+    std::remove(written.c_str());
+    throw InputError("", "cannot write '" + path + "': " + std::strerror(errno));
+  }
+  LogRecordResult r = summarize_lcm_log(path);
+  r.seconds = seconds;
+  return r;
+}
+
+}  // namespace softgrasp::comm

@@ -1,0 +1,303 @@
+// End to end over real LCM multicast (udpm), only inside a private network namespace this
+// suite creates and deletes (loopback only: nothing reaches the machine's interfaces), and
+// over the simulated CAN bus: softgrasp-canhub, softgrasp-bridge, `softgrasp log` (lcm-logger),
+// `softgrasp run PLAN.json` as separate processes, and a scripted hand (fake_can.hpp) in this
+// process on sim:NAME. Afterwards `softgrasp log2csv` decodes the recorded log and the numbers
+// are checked against the plan and the scripted contact (Fn = K x commanded penetration).
+// Also the command-line refusals of log, log2csv, run and softgrasp-bridge (exit 2).
+// Needs root for `ip netns`; without it the udpm part says it is skipped and why.
+#include "fake_can.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "softgrasp/comm/lcm_util.hpp"
+
+extern char** environ;
+using namespace softgrasp;
+
+static std::string g_self;
+
+static std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+static std::string scratch() {
+  static std::string dir;
+  if (dir.empty()) {
+    char t[] = "/tmp/softgrasp-e2e-XXXXXX";
+    dir = mkdtemp(t);
+  }
+  return dir;
+}
+
+// A child process with stdout/stderr into files; the test that starts one stops it.
+struct Child {
+  pid_t pid = -1;
+  std::string out, err;
+  int status = -1;
+  bool start(const std::vector<std::string>& args, const std::string& tag) {
+    out = scratch() + "/" + tag + ".out";
+    err = scratch() + "/" + tag + ".err";
+    std::vector<std::string> a = args;
+    std::vector<char*> argv;
+    for (std::string& s : a) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    return rc == 0;
+  }
+  bool poll_exit() {
+    if (pid < 0) return true;
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) {
+      status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      pid = -1;
+      return true;
+    }
+    return false;
+  }
+  // Signal, then wait up to 5 s (SIGKILL after that).
+  int stop(int sig = SIGTERM) {
+    if (pid < 0) return status;
+    kill(pid, sig);
+    const int64_t end = comm::monotonic_us() + 5000000;
+    while (!poll_exit()) {
+      if (comm::monotonic_us() > end) kill(pid, SIGKILL);
+      usleep(5000);
+    }
+    return status;
+  }
+  ~Child() { stop(SIGKILL); }
+};
+
+static int run_cmd(const std::vector<std::string>& args, const std::string& tag, std::string* err = nullptr) {
+  Child c;
+  if (!c.start(args, tag)) return -1;
+  const int64_t end = comm::monotonic_us() + 60000000;
+  while (!c.poll_exit() && comm::monotonic_us() < end) usleep(5000);
+  const int st = c.stop(SIGKILL);
+  if (err) *err = slurp(c.err);
+  return st;
+}
+
+static const char* kPlan = R"({"format": "softgrasp-plan/1", "method": "continuous", "criterion": "linf",
+  "feasible": true, "found": true, "quality": 2.718, "margin": 3.5, "margin_unbounded": false,
+  "contacts": [
+    {"point_m": [0.04, 0.0, 0.0], "push_dir": [-1, 0, 0], "mu": 0.36, "model": "point", "surface": [0, 0],
+     "planned_normal_force_N": 2.618, "normal_force_limit_N": 18.0, "penetration_setpoint_m": 0.000871},
+    {"point_m": [-0.02, 0.034641016, 0.0], "push_dir": [0.5, -0.866025404, 0], "mu": 0.36, "model": "point",
+     "planned_normal_force_N": 2.718, "normal_force_limit_N": 18.0, "penetration_setpoint_m": 0.000884},
+    {"point_m": [-0.02, -0.034641016, 0.0], "push_dir": [0.5, 0.866025404, 0], "mu": 0.36, "model": "point",
+     "planned_normal_force_N": 2.818, "normal_force_limit_N": 18.0, "penetration_setpoint_m": 0.000897}]})";
+static const double kPen[3] = {0.000871, 0.000884, 0.000897};
+static const double kK[3] = {3000.0, 3050.0, 3100.0};  // the scripted contact [N/m]
+
+// Inside the namespace: the whole chain. Returns 0 when every check passed (messages on stderr).
+static int chain_in_netns(const std::string& dir, const std::vector<std::string>& hub_faults) {
+  const std::string bin = SOFTGRASP_BIN_DIR;
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  const std::string bus = dir + "/can/e2e";
+  mkdir((dir + "/can").c_str(), 0777);
+  const std::string plan = dir + "/plan.json", log = dir + "/run.lcmlog";
+  std::ofstream(plan) << kPlan;
+  auto bad = [](const std::string& what) {
+    std::fprintf(stderr, "e2e: %s\n", what.c_str());
+    return 1;
+  };
+  Child hub, bridge, logger, run;
+  std::vector<std::string> hub_args = {bin + "/softgrasp-canhub", "e2e", "--dir", dir + "/can", "--seed", "7"};
+  hub_args.insert(hub_args.end(), hub_faults.begin(), hub_faults.end());
+  if (!hub.start(hub_args, "hub")) return bad("cannot start softgrasp-canhub");
+  struct stat sb{};
+  for (int i = 0; i < 500 && stat((bus + ".hub").c_str(), &sb) != 0; ++i) usleep(10000);
+  if (stat((bus + ".hub").c_str(), &sb) != 0) return bad("the hub never bound " + bus + ".hub: " + slurp(hub.err));
+  if (!bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + bus, "--lcm-url", url}, "bridge")) return bad("cannot start the bridge");
+  if (!logger.start({SOFTGRASP_BIN, "log", log, "--lcm-url", url}, "log")) return bad("cannot start softgrasp log");
+  std::unique_ptr<CanBus> can;
+  for (int i = 0; i < 100 && !can; ++i) {
+    try {
+      can = open_can_bus("sim:" + bus);
+    } catch (const std::exception& e) {
+      usleep(20000);
+    }
+  }
+  if (!can) return bad("cannot join sim:" + bus);
+  usleep(300000);  // the logger and the bridge subscribed
+  if (!run.start({SOFTGRASP_BIN, "run", plan, "--lcm-url", url, "--hold", "0.6", "--approach", "0.3", "--timeout", "20"}, "run"))
+    return bad("cannot start softgrasp run");
+  FakeHand hand;
+  hand.w = std::make_shared<FakeWire>();
+  for (int f = 0; f < 3; ++f) hand.stiffness_N_per_m[f] = kK[f];
+  const int64_t t0 = comm::monotonic_us();
+  while (!run.poll_exit()) {
+    const int64_t now = comm::monotonic_us() - t0;
+    if (now > 30000000) return bad("softgrasp run did not finish in 30 s");
+    CanFrame f{};
+    while (can->receive(f, 0) == CanStatus::kOk) hand.w->from_bridge.push_back(f);
+    hand.step(now);
+    while (!hand.w->to_bridge.empty()) {
+      can->send(hand.w->to_bridge.front(), 10);
+      hand.w->to_bridge.pop_front();
+    }
+    usleep(1000);
+  }
+  usleep(600000);  // lcm-logger writes what it has received (it flushes every 100 ms)
+  const int log_rc = logger.stop(SIGINT);
+  bridge.stop(SIGTERM);
+  hub.stop(SIGTERM);
+  const std::string run_out = slurp(run.out);
+  std::fprintf(stderr, "---- softgrasp run ----\n%s%s---- bridge ----\n%s", run_out.c_str(), slurp(run.err).c_str(), slurp(bridge.err).c_str());
+  if (run.status != 0) return bad("softgrasp run exited " + std::to_string(run.status));
+  if (run_out.find("planned/measured") == std::string::npos || run_out.find("done") == std::string::npos)
+    return bad("the run's table is missing");
+  if (log_rc != 0) return bad("softgrasp log exited " + std::to_string(log_rc) + ": " + slurp(logger.err));
+  std::string err;
+  const int rc = run_cmd({SOFTGRASP_BIN, "log2csv", log, "--out", dir + "/csv"}, "log2csv", &err);
+  if (rc != 0) return bad("log2csv exited " + std::to_string(rc) + ": " + err);
+  // The setpoints the host sent carry the plan's penetrations.
+  std::ifstream sp(dir + "/csv/SOFTGRASP_SETPOINTS.csv");
+  std::string header, line;
+  std::getline(sp, header);
+  if (!std::getline(sp, line)) return bad("no setpoints in the log");
+  std::vector<std::string> h, v;
+  {
+    std::stringstream a(header), b(line);
+    std::string cell;
+    while (std::getline(a, cell, ',')) h.push_back(cell);
+    while (std::getline(b, cell, ',')) v.push_back(cell);
+  }
+  for (int f = 0; f < 3; ++f) {
+    const auto it = std::find(h.begin(), h.end(), "target_" + std::to_string(f));
+    if (it == h.end()) return bad("no target column");
+    if (std::fabs(std::stod(v[static_cast<size_t>(it - h.begin())]) - kPen[f]) > 1e-12) return bad("setpoint target differs from the plan");
+  }
+  // The largest measured normal force of each finger: K x penetration (1 um steps), to 0.01 N.
+  std::ifstream wr(dir + "/csv/SOFTGRASP_WRENCH.csv");
+  std::getline(wr, header);
+  h.clear();
+  {
+    std::stringstream a(header);
+    std::string cell;
+    while (std::getline(a, cell, ',')) h.push_back(cell);
+  }
+  double fmax[3] = {0, 0, 0};
+  int rows = 0;
+  while (std::getline(wr, line)) {
+    std::stringstream b(line);
+    std::string cell;
+    v.clear();
+    while (std::getline(b, cell, ',')) v.push_back(cell);
+    for (int f = 0; f < 3; ++f) {
+      const auto it = std::find(h.begin(), h.end(), "normal_force_N_" + std::to_string(f));
+      fmax[f] = std::max(fmax[f], std::stod(v[static_cast<size_t>(it - h.begin())]));
+    }
+    ++rows;
+  }
+  if (rows < 20) return bad("only " + std::to_string(rows) + " wrench samples in the log");
+  for (int f = 0; f < 3; ++f) {
+    const double expect = kK[f] * std::round(kPen[f] / 1e-6) * 1e-6;
+    if (std::fabs(fmax[f] - expect) > 0.0051)
+      return bad("finger " + std::to_string(f) + ": logged Fn " + std::to_string(fmax[f]) + " N, expected " + std::to_string(expect));
+  }
+  const std::string status_csv = slurp(dir + "/csv/SOFTGRASP_HAND_STATUS.csv");
+  if (status_csv.find("HOLD (from GRASP: host request)") == std::string::npos && hub_faults.empty()) return bad("no HOLD transition in the log");
+  if (status_csv.find("IDLE (from RELEASE: release done)") == std::string::npos && hub_faults.empty()) return bad("no release in the log");
+  if (!hub_faults.empty()) {
+    // A lossy, corrupting bus: the bridge rode through it and said so.
+    const std::string berr = slurp(bridge.err);
+    const size_t at = berr.find("malformed CAN ");
+    if (at == std::string::npos || std::atoi(berr.c_str() + at + 14) < 1) return bad("the bridge counted no malformed frame on a corrupting bus");
+  }
+  return 0;
+}
+
+static void the_chain_runs_over_udpm_in_a_private_namespace(void** state) {
+  (void)state;
+  if (geteuid() != 0 || std::system("ip -V >/dev/null 2>&1") != 0) {
+    std::printf("SKIPPED: udpm end-to-end needs root and iproute2 for a private network namespace (never the real interfaces)\n");
+    return;
+  }
+  const std::string ns = "sg-lcm-" + std::to_string(getpid());
+  const std::string setup = "ip netns add " + ns + " && ip netns exec " + ns + " ip link set lo up && ip netns exec " + ns +
+                            " ip route add 224.0.0.0/4 dev lo";
+  const int s = std::system(setup.c_str());
+  int rc = -1;
+  if (s == 0) {
+    // A clean bus, then one that drops 3 % and corrupts 3 % of the frames.
+    mkdir((scratch() + "/clean").c_str(), 0777);
+    mkdir((scratch() + "/lossy").c_str(), 0777);
+    const std::string cmd = "ip netns exec " + ns + " " + g_self + " --in-netns " + scratch() + "/clean";
+    const int st = std::system(cmd.c_str());
+    rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    if (rc == 0) {
+      const std::string lossy = "ip netns exec " + ns + " " + g_self + " --in-netns " + scratch() + "/lossy --drop 0.03 --corrupt 0.03";
+      const int st2 = std::system(lossy.c_str());
+      rc = WIFEXITED(st2) ? WEXITSTATUS(st2) : 128;
+    }
+  }
+  std::system(("ip netns del " + ns + " 2>/dev/null").c_str());
+  assert_int_equal(s, 0);
+  assert_int_equal(rc, 0);
+}
+
+static void bad_command_lines_exit_2_naming_what_is_wrong(void** state) {
+  (void)state;
+  std::string err;
+  const std::string bin = SOFTGRASP_BIN;
+  assert_int_equal(run_cmd({bin, "log", scratch() + "/x.lcmlog", "--channels", "SOFTGRASP_(", "--duration", "1"}, "e1", &err), 2);
+  assert_true(err.find("--channels") != std::string::npos);
+  struct stat sb{};
+  assert_true(stat((scratch() + "/x.lcmlog").c_str(), &sb) != 0);
+  std::ofstream(scratch() + "/text.lcmlog") << "no log\n";
+  assert_int_equal(run_cmd({bin, "log2csv", scratch() + "/text.lcmlog", "--out", scratch() + "/o"}, "e2", &err), 2);
+  assert_true(err.find("text.lcmlog") != std::string::npos);
+  std::ofstream(scratch() + "/eval.json") << R"({"format": "softgrasp-eval/1"})";
+  assert_int_equal(run_cmd({bin, "run", scratch() + "/eval.json", "--lcm-url", "memq://"}, "e3", &err), 2);
+  assert_true(err.find("format") != std::string::npos);
+  std::ofstream(scratch() + "/four.json") << R"({"format": "softgrasp-plan/1", "feasible": true, "contacts": [)"
+                                             R"({"point_m": [0,0,0], "push_dir": [1,0,0], "mu": 0.3, "planned_normal_force_N": 1, "penetration_setpoint_m": 1e-4},)"
+                                             R"({"point_m": [0,0,0], "push_dir": [1,0,0], "mu": 0.3, "planned_normal_force_N": 1, "penetration_setpoint_m": 1e-4},)"
+                                             R"({"point_m": [0,0,0], "push_dir": [1,0,0], "mu": 0.3, "planned_normal_force_N": 1, "penetration_setpoint_m": 1e-4},)"
+                                             R"({"point_m": [0,0,0], "push_dir": [1,0,0], "mu": 0.3, "planned_normal_force_N": 1, "penetration_setpoint_m": 1e-4}]})";
+  assert_int_equal(run_cmd({bin, "run", scratch() + "/four.json", "--lcm-url", "memq://"}, "e4", &err), 2);
+  assert_true(err.find("3 fingers") != std::string::npos);
+  assert_int_equal(run_cmd({std::string(SOFTGRASP_BIN_DIR) + "/softgrasp-bridge", "--can", "bogus:x", "--lcm-url", "memq://"}, "e5", &err), 2);
+  assert_true(err.find("bogus") != std::string::npos);
+  assert_int_equal(run_cmd({std::string(SOFTGRASP_BIN_DIR) + "/softgrasp-bridge", "--can", "sim:nohub", "--lcm-url", "memq://"}, "e6", &err), 2);
+  assert_int_equal(run_cmd({bin, "log", scratch() + "/y.lcmlog", "--lcm-url", "nonsense"}, "e7", &err), 2);
+  assert_true(err.find("nonsense") != std::string::npos);
+  // No hand: softgrasp run on a memq:// of its own hears nothing and says so (exit 1).
+  std::ofstream(scratch() + "/plan.json") << kPlan;
+  assert_int_equal(run_cmd({bin, "run", scratch() + "/plan.json", "--lcm-url", "memq://", "--hand-timeout", "0.3"}, "e8", &err), 1);
+  assert_true(err.find("no hand") != std::string::npos);
+}
+
+int main(int argc, char** argv) {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  g_self = n > 0 ? std::string(self, static_cast<size_t>(n)) : argv[0];
+  if (argc >= 3 && std::string(argv[1]) == "--in-netns") {
+    const int rc = chain_in_netns(argv[2], std::vector<std::string>(argv + 3, argv + argc));
+    std::system(("rm -rf '" + scratch() + "'").c_str());  // this process's own scratch
+    return rc;
+  }
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(bad_command_lines_exit_2_naming_what_is_wrong),
+      cmocka_unit_test(the_chain_runs_over_udpm_in_a_private_namespace),
+  };
+  const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
+  if (failed == 0) std::system(("rm -rf '" + scratch() + "'").c_str());  // kept for a look when something failed
+  return failed;
+}
