@@ -1,0 +1,162 @@
+// softgrasp sim SCENARIO --out DIR [--duration S] [--dt S]: run the dynamic grasp simulator
+// (proposal appendix A) on a scenario, write DIR/timeseries.csv and DIR/figure_a4.png.
+// softgrasp sim --hold PLAN.json [--json] [--basin] [--out DIR]: validate a plan dynamically.
+// A thin layer over host/softgrasp/sim (simulator.hpp's stepping API).
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "command.hpp"
+#include "softgrasp/common/error.hpp"
+#include "softgrasp/io/document.hpp"
+#include "softgrasp/io/plot.hpp"
+#include "softgrasp/sim/basin.hpp"
+#include "softgrasp/sim/hold_test.hpp"
+#include "softgrasp/sim/scenario_input.hpp"
+#include "softgrasp/sim/timeseries.hpp"
+
+namespace {
+
+using namespace softgrasp;
+
+void ensure_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) throw InputError("--out", "cannot create directory '" + dir + "'");
+}
+
+PlotSpec figure_a4_spec(const std::string& title) {
+  PlotSpec s;
+  s.title = title;
+  s.x_column = "t_s";
+  s.x_label = "time (s)";
+  s.panels = {{"(a) object centre position", "position (m)", {"object_x_m", "object_y_m", "object_z_m"}, {}},
+              {"(b) grasp control force (A.10)", "force (N)", {"finger*_grasp_f*_N"}, {}},
+              {"(c) reaction force on the object (A.16)", "force (N)", {"contact*_f[xyz]_N"}, {}},
+              {"(d) position control force (A.12, engaged by A.19)", "force (N)", {"finger*_pos_f*_N"}, {}}};
+  return s;
+}
+
+int run_scenario_cmd(const std::string& file, const std::string& out, double duration, double dt) {
+  const std::string base = std::filesystem::path(file).parent_path().string();
+  Scenario sc = read_scenario(load_document(file), base);
+  if (duration > 0) sc.duration_s = duration;
+  if (dt > 0) {
+    sc.integrator.method = IntegratorMethod::kRk4Fixed;
+    sc.integrator.fixed_dt_s = dt;
+  }
+  if (out.empty()) throw InputError("--out", "give the output directory (--out DIR)");
+  ensure_dir(out);
+  auto ctl = std::make_shared<GripController>(sc.grip);
+  SimData d = make_sim_data(sc.model, ctl);
+  d.settings = sc.integrator;
+  set_state(sc.model, d, sc.initial_object, sc.q0, sc.qd0);
+  std::string csv = csv_header(timeseries_columns(sc.model, d));
+  csv += csv_row(timeseries_row(sc.model, d));
+  const double E0 = total_energy(sc.model, d);
+  const auto t0 = std::chrono::steady_clock::now();
+  IntegrateStatus st = IntegrateStatus::kOk;
+  const long n_out = static_cast<long>(std::ceil(sc.duration_s / sc.output_dt_s - 1e-9));
+  for (long i = 1; i <= n_out; ++i) {
+    st = advance_to(sc.model, d, std::min(sc.duration_s, i * sc.output_dt_s));
+    if (st != IntegrateStatus::kOk) break;
+    csv += csv_row(timeseries_row(sc.model, d));
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string csv_path = out + "/timeseries.csv";
+  cli::write_file_atomically(csv_path, csv);
+  const RigidBodyState o = object_state(sc.model, d);
+  char buf[512];
+  std::string s;
+  std::snprintf(buf, sizeof buf, "scenario   %s: hand %s, object %s, %.3g s simulated\n", file.c_str(),
+                sc.hand_name.c_str(), sc.object_name.c_str(), d.t_s);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "object     start (%.4f, %.4f, %.4f) m -> end (%.4f, %.4f, %.4f) m; target (%.4f, %.4f, %.4f) m\n",
+                sc.initial_object.p_W_m.x(), sc.initial_object.p_W_m.y(), sc.initial_object.p_W_m.z(), o.p_W_m.x(),
+                o.p_W_m.y(), o.p_W_m.z(), sc.grip.target_p_W_m.x(), sc.grip.target_p_W_m.y(), sc.grip.target_p_W_m.z());
+  s += buf;
+  std::snprintf(buf, sizeof buf, "contact    first at %.4g s; max penetration %.4g mm; %ld slip events\n",
+                d.diag.first_contact_s, d.diag.max_penetration_m * 1e3, d.diag.slip_events);
+  s += buf;
+  std::snprintf(buf, sizeof buf, "energy     %.6g J at start, %.6g J at end (controller work and damping included)\n", E0,
+                total_energy(sc.model, d));
+  s += buf;
+  std::snprintf(buf, sizeof buf, "integrator %s: %ld steps (%ld rejected), %ld evaluations; %.3f s wall, %.0fx real time\n",
+                sc.integrator.method == IntegratorMethod::kRk4Fixed ? "RK4 fixed" : "Dormand-Prince 5(4) adaptive",
+                d.stats.accepted, d.stats.rejected, d.stats.rhs_evals, wall, wall > 0 ? d.t_s / wall : 0.0);
+  s += buf;
+  s += "written    " + csv_path + "\n";
+  if (st != IntegrateStatus::kOk) {
+    cli::print(s);
+    std::cerr << "softgrasp sim: integration stopped at t = " << d.t_s << " s: " << to_string(st) << "\n";
+    return cli::kExitInternal;
+  }
+  try {
+    plot_csv(csv_path, out + "/figure_a4.png", figure_a4_spec("softgrasp sim: " + std::filesystem::path(file).filename().string()));
+    s += "written    " + out + "/figure_a4.png (Figure A.4's four panels)\n";
+  } catch (const InputError& e) {
+    s += std::string("figure     not drawn: ") + e.what() + "\n";
+  }
+  cli::print(s);
+  return cli::kExitOk;
+}
+
+int run_hold_cmd(const std::string& plan, bool json, bool basin, const std::string& out) {
+  const nlohmann::json doc = load_document(plan);
+  const HoldOptions ho;
+  const HoldRig rig = make_hold_rig(doc, ho);
+  const HoldReport rep = run_hold_test(rig);
+  nlohmann::json j = hold_report_json(rig, rep);
+  std::string text = hold_report_table(rig, rep);
+  if (basin) {
+    const BasinReport br = run_basin(rig, BasinOptions{});
+    j["basin"] = basin_report_json(br);
+    text += "\n" + basin_report_table(br);
+  }
+  if (!out.empty()) {
+    ensure_dir(out);
+    cli::write_file_atomically(out + "/hold.json", j.dump(2) + "\n");
+    text += "written    " + out + "/hold.json\n";
+  }
+  cli::print(json ? j.dump(2) + "\n" : text);
+  return rep.all_held && rep.all_within_damage ? cli::kExitOk : cli::kExitInfeasible;
+}
+
+}  // namespace
+
+softgrasp::cli::Command add_sim_command(CLI::App& parent) {
+  struct Args {
+    std::string out, hold;
+    double duration = 0, dt = 0;
+    bool json = false, basin = false;
+  };
+  auto a = std::make_shared<Args>();
+  softgrasp::cli::Command c;
+  c.file = std::make_shared<std::string>();
+  c.app = parent.add_subcommand("sim", "Simulate a grasp dynamically (proposal appendix A), or hold-test a plan");
+  c.app->add_option("SCENARIO", *c.file, "scenario file, YAML or JSON (examples/sim_proposal_llr.yaml)");
+  c.app->add_option("--out", a->out, "output directory: timeseries.csv and figure_a4.png (with --hold: hold.json)");
+  c.app->add_option("--duration", a->duration, "simulated time [s] (overrides the file)");
+  c.app->add_option("--dt", a->dt, "fixed RK4 step [s] instead of the adaptive Dormand-Prince integrator");
+  c.app->add_option("--hold", a->hold, "hold test of a plan (softgrasp plan --out PLAN.json): each load in turn");
+  c.app->add_flag("--json", a->json, "with --hold: print one JSON document instead of the table");
+  c.app->add_flag("--basin", a->basin, "with --hold: also the basin of attraction (impulse bisection per direction)");
+  c.run = [a, file = c.file]() {
+    using softgrasp::InputError;
+    if (!a->hold.empty()) {
+      if (!file->empty()) throw InputError("SCENARIO", "give either a scenario or --hold PLAN.json, not both");
+      *file = a->hold;
+      return run_hold_cmd(a->hold, a->json, a->basin, a->out);
+    }
+    if (file->empty()) throw InputError("SCENARIO", "give a scenario file, or --hold PLAN.json");
+    if (a->json || a->basin) throw InputError("--json", "--json and --basin go with --hold");
+    if (a->duration < 0 || !std::isfinite(a->duration)) throw InputError("--duration", "must be > 0 s");
+    if (a->dt < 0 || !std::isfinite(a->dt) || a->dt > 0.1) throw InputError("--dt", "must be in (0, 0.1] s");
+    return run_scenario_cmd(*file, a->out, a->duration, a->dt);
+  };
+  return c;
+}

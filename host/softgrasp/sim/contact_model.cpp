@@ -1,0 +1,196 @@
+#include "softgrasp/sim/contact_model.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "softgrasp/contact/tangential.hpp"
+
+namespace softgrasp {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// Tracks the closest point from the previous one (the contact moves little between
+// evaluations): Newton on the stationarity of |q - p(u, v)|^2 / 2 over the surface coordinates,
+// gradient -J^T r (J = dp/d(u, v), r = q - p) and Hessian J^T J + d J^T dn/d(u, v) (r = d n at the
+// solution; Weingarten: n . p_ij = -n_j . p_i). Quadratic, 2-3 iterations. Returns false when
+// the chart is degenerate there (poles) or it does not settle; the caller then asks the
+// analysis core's certified global closest_point.
+bool track_closest_point(const Superquadric& shape, const Eigen::Vector3d& q, Eigen::Vector2d uv, ClosestPoint& out) {
+  const double scale = shape.semi_axes_m.minCoeff();
+  for (int it = 0; it < 6; ++it) {
+    const SurfacePoint sp = surface_point(shape, uv[0], uv[1]);
+    const Eigen::Vector3d r = q - sp.p_B_m;
+    const double d = r.dot(sp.n_B);
+    const Eigen::Matrix2d JtJ = sp.dp_duv.transpose() * sp.dp_duv;
+    if (!(JtJ.determinant() > 1e-6 * JtJ.trace() * JtJ.trace())) return false;  // near a pole
+    Eigen::Matrix2d H = JtJ + d * sp.dp_duv.transpose() * sp.dn_duv;
+    H = 0.5 * (H + H.transpose());
+    const Eigen::Vector2d g = -sp.dp_duv.transpose() * r;
+    if (!(H.determinant() > 0.0) || !(H.trace() > 0.0)) return false;
+    const Eigen::Vector2d step = -H.ldlt().solve(g);
+    if (!step.allFinite() || step.norm() > 0.5) return false;
+    uv += step;
+    if ((sp.dp_duv * step).norm() < 1e-12 * scale + 1e-15) {
+      const SurfacePoint s2 = surface_point(shape, uv[0], uv[1]);
+      const Eigen::Vector3d r2 = q - s2.p_B_m;
+      const double d2 = r2.dot(s2.n_B);
+      // Accept only a true foot point: r parallel to the normal.
+      if ((r2 - d2 * s2.n_B).norm() > 1e-9 * scale + 1e-12) return false;
+      out.p_B_m = s2.p_B_m;
+      out.n_B = s2.n_B;
+      out.uv_rad = uv;
+      out.signed_distance_m = d2;
+      out.converged = true;
+      return d2 > 0.0;  // outside: the foot point of a convex body is the global closest point
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+ContactPair make_contact_pair(const ElasticMaterial& object, const ElasticMaterial& tip, double tip_radius_m) {
+  if (!(tip_radius_m > 0.0) || !std::isfinite(tip_radius_m))
+    throw std::invalid_argument("fingertip radius must be finite and > 0 m");
+  ContactPair p;
+  p.tip_radius_m = tip_radius_m;
+  p.E_star_Pa = effective_modulus_Pa(object, tip);
+  p.G_star_Pa = effective_shear_modulus_Pa(object, tip);
+  p.G_tor_Pa = 1.0 / ((object.rigid() ? 0.0 : 1.0 / object.G_Pa()) + (tip.rigid() ? 0.0 : 1.0 / tip.G_Pa()));
+  if (!std::isfinite(p.E_star_Pa) || !std::isfinite(p.G_star_Pa))
+    throw std::invalid_argument("object and fingertip are both rigid: the compliant contact model needs one elastic body");
+  return p;
+}
+
+double bounding_radius_m(const Superquadric& shape) { return shape.semi_axes_m.norm(); }
+
+void refresh_hertz(const Superquadric& shape, const ContactPair& pair, const Eigen::Vector3d& p_B_m,
+                   ContactCache& cache) {
+  const SurfacePoint sp = surface_point_at(shape, p_B_m);
+  const double kt = 1.0 / pair.tip_radius_m;
+  // Object curvatures (convex >= 0) against the tip sphere: the tip has no principal direction,
+  // so psi is irrelevant (analysis core, contact/hertz.hpp).
+  const HertzGap gap = hertz_gap(std::max(sp.kappa1_per_m, 0.0), std::max(sp.kappa2_per_m, 0.0), kt, kt, 0.0);
+  cache.hertz = make_hertz(gap, pair.E_star_Pa);
+  cache.hertz_point_B = p_B_m;
+  cache.hertz_valid = true;
+}
+
+void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const ContactParams& params,
+                      const RigidBodyState& obj, const TipMotion& tip, const Eigen::Vector3d& u_B,
+                      double theta, ContactCache& cache, ContactEval& out) {
+  out = ContactEval{};
+  const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
+  const Eigen::Vector3d c_B = R0.transpose() * (tip.c_W_m - obj.p_W_m);
+  const double R = pair.tip_radius_m;
+  // Broad phase: the superquadric lies inside its box, so the distance to the box is a lower
+  // bound of the distance to the surface; beyond R the bodies are certainly apart.
+  const double box_gap = (c_B.cwiseAbs() - shape.semi_axes_m).cwiseMax(0.0).norm();
+  if (box_gap > R) {
+    out.delta_n_m = R - box_gap;  // an upper bound of the penetration (negative: a gap)
+    return;
+  }
+  ClosestPoint cp;
+  if (!(cache.uv_valid && track_closest_point(shape, c_B, cache.uv, cp))) cp = closest_point(shape, c_B);
+  cache.uv = cp.uv_rad;
+  cache.uv_valid = cp.converged;
+  // A.3: the normal penetration is the centre translation that separates the bodies.
+  const double delta = R - cp.signed_distance_m;
+  out.delta_n_m = delta;
+  out.p_B_m = cp.p_B_m;
+  out.p_W_m = R0 * cp.p_B_m + obj.p_W_m;
+  const Eigen::Vector3d n_in_B = -cp.n_B;
+  const Eigen::Vector3d n_in = R0 * n_in_B;
+  out.n_in_W = n_in;
+  if (!(delta > 0.0)) return;
+  out.active = true;
+  if (!cache.hertz_valid) refresh_hertz(shape, pair, cp.p_B_m, cache);
+
+  // Relative velocity of the tip's and the object's material points at p (A.3's integrand).
+  const Eigen::Vector3d v_tip = tip.v_W_m_s + tip.w_W_rad_s.cross(out.p_W_m - tip.c_W_m);
+  const Eigen::Vector3d v_rel = v_tip - point_velocity(obj, out.p_W_m);
+  const double ddelta = v_rel.dot(n_in);
+  out.delta_n_rate_m_s = ddelta;
+  const Eigen::Vector3d v_t = v_rel - ddelta * n_in;
+
+  // Normal: A.5 (exact elliptical Hertz) plus the A.4 viscous term.
+  const HertzState hs = hertz_at_penetration(cache.hertz, delta);
+  out.P_elastic_N = hs.P_N;
+  out.p0_Pa = hs.p0_Pa;
+  out.area_m2 = kPi * hs.a_m * hs.b_m;
+  const double fn = std::max(0.0, hs.P_N + params.relaxation_time_s * hs.kn_N_per_m * ddelta);
+  out.fn_N = fn;
+  out.elastic_energy_J = 0.4 * hs.P_N * delta;  // integral of P ~ delta^(3/2)
+
+  // Tangential: A.7 stiffness on the stick state, A.2 cone.
+  const Eigen::Vector3d u_t_B = u_B - u_B.dot(n_in_B) * n_in_B;
+  const Eigen::Vector3d u_t = R0 * u_t_B;
+  const Eigen::Vector3d v_t_B = R0.transpose() * v_t;
+  const double mu = pair.mu >= 0.0 ? pair.mu : params.mu;
+  if (mu > 0.0) {
+    const double kt = walton_force_N(pair.G_star_Pa, cache.hertz.R_e_m, delta, 1.0);
+    out.kt_N_per_m = kt;
+    out.elastic_energy_J += 0.5 * kt * u_t.squaredNorm();
+    const Eigen::Vector3d f_trial = -kt * (u_t + params.relaxation_time_s * v_t);
+    const double f_max = mu * fn;
+    const double ft = f_trial.norm();
+    // Stick state rate: the relative velocity, minus the part that would load the spring
+    // beyond the cone. The removal is switched on smoothly as the elastic force nears mu P
+    // (weight (|k u| / mu P)^16: < 3 % below 80 % of the cone, 1 at it), a Dahl-like
+    // regularisation of the Coulomb switch that keeps du/dt continuous for the error-controlled
+    // integrator; the force itself is clamped to the cone exactly (A.2).
+    const double un = u_t_B.norm();
+    Eigen::Vector3d du = v_t_B;
+    if (un > 0.0) {
+      const Eigen::Vector3d uh = u_t_B / un;
+      const double outward = du.dot(uh);
+      const double cone = mu * hs.P_N;
+      const double r = cone > 0.0 ? std::min(1.0, kt * un / cone) : 1.0;
+      const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4, w = r8 * r8;
+      if (outward > 0.0) du -= (w * outward) * uh;
+      out.slip_rate_m_s = w * std::max(0.0, outward);
+    }
+    out.du_B_m_s = du;
+    if (ft <= f_max) {
+      out.ft_tip_W_N = f_trial;
+    } else {
+      out.slipping = true;
+      out.ft_tip_W_N = ft > 0.0 ? Eigen::Vector3d(f_trial * (f_max / ft)) : Eigen::Vector3d::Zero();
+      if (un == 0.0) out.slip_rate_m_s = v_t_B.norm();
+    }
+  } else {
+    out.du_B_m_s.setZero();
+  }
+
+  // Torsion about the normal: A.18's viscosity plus the elastic twist, capped at the Coulomb limit.
+  const double w_n = (tip.w_W_rad_s - obj.w_W_rad_s).dot(n_in);
+  double T_tip = -params.torsion_viscosity * out.area_m2 * w_n;
+  out.dtheta_rad_s = w_n;
+  if (mu > 0.0 && hs.P_N > 0.0) {
+    const double ae = std::sqrt(hs.a_m * hs.b_m);
+    const double k_tor = 16.0 / 3.0 * pair.G_tor_Pa * ae * ae * ae;
+    const double T_max = torsion_coefficient_m(cache.hertz, mu, hs.P_N) * fn;
+    const double T_cone = torsion_coefficient_m(cache.hertz, mu, hs.P_N) * hs.P_N;
+    out.k_tor_Nm_per_rad = k_tor;
+    out.T_max_Nm = T_cone;
+    T_tip += -k_tor * (theta + params.relaxation_time_s * w_n);
+    out.elastic_energy_J += 0.5 * k_tor * theta * theta;
+    // The twist stops growing at the limit (same smooth weight as the tangential state).
+    const double r = T_cone > 0.0 ? std::min(1.0, k_tor * std::fabs(theta) / T_cone) : 1.0;
+    const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4, wgt = r8 * r8;
+    if (theta * w_n > 0.0) out.dtheta_rad_s = (1.0 - wgt) * w_n;
+    T_tip = std::max(-T_max, std::min(T_max, T_tip));
+  } else {
+    T_tip = 0.0;
+  }
+  out.torsion_Nm = -T_tip;
+
+  // Newton's third law; A.15-A.17 map these through the Jacobians.
+  out.f_tip_W_N = -fn * n_in + out.ft_tip_W_N;
+  out.T_tip_W_Nm = (out.p_W_m - tip.c_W_m).cross(out.f_tip_W_N) + T_tip * n_in;
+  out.f_obj_W_N = -out.f_tip_W_N;
+  out.T_obj_W_Nm = (out.p_W_m - obj.p_W_m).cross(out.f_obj_W_N) - T_tip * n_in;
+}
+
+}  // namespace softgrasp

@@ -1,0 +1,199 @@
+// Tests for `softgrasp sim` (host/apps/softgrasp/cmd_sim.cpp): the proposal's scenario end to
+// end (CSV columns, the object at rest until contact, then driven toward the target), the hold
+// test's exit codes and JSON, and bad files exiting 2 with the field named.
+#include "sg_test.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+
+namespace {
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string scratch() {
+  static std::string dir;
+  if (dir.empty()) {
+    char tmpl[] = "/tmp/softgrasp-sim-cli-XXXXXX";
+    dir = mkdtemp(tmpl);
+  }
+  return dir;
+}
+
+std::string write_file(const std::string& name, const std::string& text) {
+  const std::string p = scratch() + "/" + name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+Run run(const std::string& args) {
+  const std::string out = scratch() + "/stdout", err = scratch() + "/stderr";
+  const std::string cmd = std::string(SOFTGRASP_BIN) + " " + args + " >" + out + " 2>" + err;
+  const int st = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> v;
+  std::stringstream ss(line);
+  for (std::string c; std::getline(ss, c, ',');) v.push_back(c);
+  return v;
+}
+
+const std::string kProposal = std::string(SOFTGRASP_EXAMPLES) + "/sim_proposal_llr.yaml";
+
+}  // namespace
+
+static void proposal_scenario_end_to_end(void**) {
+  const std::string out = scratch() + "/proposal";
+  const Run r = run("sim " + kProposal + " --out " + out);
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  std::ifstream csv(out + "/timeseries.csv");
+  std::string line;
+  std::getline(csv, line);
+  const std::vector<std::string> head = split(line);
+  assert_true(head.size() > 20);
+  assert_string_equal(head[0].c_str(), "t_s");
+  assert_string_equal(head[1].c_str(), "object_x_m");
+  assert_string_equal(head[2].c_str(), "object_y_m");
+  assert_string_equal(head[3].c_str(), "object_z_m");
+  auto col = [&](const char* name) {
+    for (size_t i = 0; i < head.size(); ++i)
+      if (head[i] == name) return i;
+    fail_msg("no column %s", name);
+    return size_t(0);
+  };
+  const size_t fn0 = col("contact0_fn_N"), fn1 = col("contact1_fn_N"), vy = col("object_vy_m_s");
+  col("finger0_grasp_fx_N");
+  col("finger1_pos_fz_N");
+  col("right_swing_q_rad");
+  double t_contact = -1, last_t = 0, x = 0, y = 0, z = 0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    const std::vector<std::string> c = split(line);
+    assert_int_equal(c.size(), head.size());
+    const double t = std::stod(c[0]);
+    ++rows;
+    if (t_contact < 0 && (std::stod(c[fn0]) > 0 || std::stod(c[fn1]) > 0)) t_contact = t;
+    if (t_contact < 0) {
+      // A.5.1: the object is stationary until the fingers reach it.
+      SG_ASSERT_NEAR(std::stod(c[1]), 0.0, 1e-12);
+      SG_ASSERT_NEAR(std::stod(c[2]), 0.2, 1e-12);
+      SG_ASSERT_NEAR(std::stod(c[3]), 0.1, 1e-12);
+      SG_ASSERT_NEAR(std::stod(c[vy]), 0.0, 1e-12);
+    }
+    last_t = t;
+    x = std::stod(c[1]);
+    y = std::stod(c[2]);
+    z = std::stod(c[3]);
+  }
+  assert_true(rows > 500);
+  SG_ASSERT_NEAR(last_t, 5.0, 1e-9);
+  // "About one second" until contact (Figure A.4(a)).
+  SG_ASSERT_TRUE_MSG(t_contact > 0.6 && t_contact < 1.5, "first contact at %g s", t_contact);
+  // Then driven toward the target at the origin: at 5 s far closer than the start (0.224 m away).
+  const double dist = std::sqrt(x * x + y * y + z * z);
+  SG_ASSERT_TRUE_MSG(dist < 0.08, "object at %g m from the target after 5 s", dist);
+  assert_true(r.out.find("figure_a4.png") != std::string::npos);
+  if (r.out.find("not drawn") == std::string::npos) assert_true(access((out + "/figure_a4.png").c_str(), R_OK) == 0);
+}
+
+static void fixed_step_option(void**) {
+  const std::string out = scratch() + "/fixed";
+  const Run r = run("sim " + kProposal + " --out " + out + " --duration 0.5 --dt 0.001");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  assert_true(r.out.find("RK4 fixed") != std::string::npos);
+}
+
+static void bad_scenarios_exit_2_naming_the_field(void**) {
+  const std::string base = slurp(kProposal);
+  struct Case {
+    std::string from, to, field;
+  };
+  const std::vector<Case> cases = {
+      {"kp_pos: [10, 10, 10]", "kp_pos: [10, -1, 10]", "controller.kp_pos[1]"},
+      {"hand: {preset: proposal_llr_2f}", "hand: {preset: robotiq}", "hand.preset"},
+      {"duration_s: 5.0", "duration_s: -5.0", "duration_s"},
+      {"  object: {position_m: [0.0, 0.2, 0.1]}", "  object: {position_m: [0.0, 0.2]}", "initial.object.position_m"},
+      {"gravity_m_s2: [0, 0, 0]", "gravity: [0, 0, 0]", "gravity"},
+      {"integrator: {method: adaptive", "integrator: {method: implicit", "integrator.method"},
+      {"mu: 2.0 ", "mu: -1.0 ", "contact.mu"},
+  };
+  for (const Case& c : cases) {
+    std::string text = base;
+    const size_t at = text.find(c.from);
+    SG_ASSERT_TRUE_MSG(at != std::string::npos, "fixture lacks '%s'", c.from.c_str());
+    text.replace(at, c.from.size(), c.to);
+    const std::string f = write_file("bad.yaml", text);
+    const Run r = run("sim " + f + " --out " + scratch() + "/bad");
+    SG_ASSERT_TRUE_MSG(r.code == 2, "%s: exit %d (%s)", c.field.c_str(), r.code, r.err.c_str());
+    SG_ASSERT_TRUE_MSG(r.err.find(c.field) != std::string::npos, "message '%s' does not name %s", r.err.c_str(),
+                       c.field.c_str());
+    assert_true(r.out.empty());
+  }
+  // An object without a mass: the simulator needs it.
+  const std::string f = write_file("nomass.yaml", "hand: {preset: proposal_llr_2f}\nobject: {superquadric: {semi_axes_m: [0.05, 0.05, 0.05]}, material: {E_Pa: 1e6, nu: 0.4}}\n");
+  const Run r = run("sim " + f + " --out " + scratch() + "/bad");
+  assert_int_equal(r.code, 2);
+  assert_true(r.err.find("object.mass_kg") != std::string::npos);
+  // No output directory.
+  assert_int_equal(run("sim " + kProposal).code, 2);
+  // Missing file.
+  assert_int_equal(run("sim " + scratch() + "/none.yaml --out " + scratch() + "/bad").code, 2);
+}
+
+static void hold_test_exit_codes_and_json(void**) {
+  // A plan written by hand in the softgrasp-plan/1 format: two antipodal fingertips on a 40 mm
+  // sphere; 4 N of grip carries 1.96 N of weight with mu = 0.5, 0.5 N does not.
+  auto plan = [](double fn, double pen) {
+    char buf[4096];
+    std::snprintf(buf, sizeof buf, R"({"format": "softgrasp-plan/1",
+ "contacts": [{"point_m": [0.04, 0, 0], "push_dir": [-1, 0, 0], "mu": 0.5, "penetration_setpoint_m": %.9g, "planned_normal_force_N": %g},
+              {"point_m": [-0.04, 0, 0], "push_dir": [1, 0, 0], "mu": 0.5, "penetration_setpoint_m": %.9g, "planned_normal_force_N": %g}],
+ "input": {"object": {"superquadric": {"semi_axes_m": [0.04, 0.04, 0.04]}, "material": {"E_Pa": 2e6, "nu": 0.35}, "mass_kg": 0.2, "mu": 0.5},
+           "fingertip": {"radius_m": 0.0125, "material": {"E_Pa": 9e5, "nu": 0.49}},
+           "contacts": [{"point_m": [0.04, 0, 0], "push_dir": [-1, 0, 0]}, {"point_m": [-0.04, 0, 0], "push_dir": [1, 0, 0]}],
+           "loads": [{"label": "weight", "wrench": [0, 0, -1.96, 0, 0, 0]}]}})", pen, fn, pen, fn);
+    return std::string(buf);
+  };
+  // Penetrations from circular Hertz, R = 40*12.5/52.5 mm, E* = 1/((1-.35^2)/2e6 + (1-.49^2)/9e5).
+  const double E = 1.0 / ((1 - 0.35 * 0.35) / 2e6 + (1 - 0.49 * 0.49) / 0.9e6), R = 0.04 * 0.0125 / 0.0525;
+  auto pen = [&](double P) { return std::cbrt(9 * P * P / (16 * E * E * R)); };
+  Run r = run("sim --hold " + write_file("good.json", plan(4.0, pen(4.0))) + " --json");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  assert_true(j["all_held"].get<bool>());
+  assert_true(j["loads"][0]["held"].get<bool>());
+  assert_int_equal(j["loads"][0]["contacts"].size(), 2);
+  r = run("sim --hold " + write_file("weak.json", plan(0.5, pen(0.5))));
+  assert_int_equal(r.code, 1);
+  assert_true(r.out.find("NO") != std::string::npos);
+  r = run("sim --hold " + write_file("notplan.json", "{\"object\": {}}"));
+  assert_int_equal(r.code, 2);
+  assert_true(r.err.find("format") != std::string::npos);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(proposal_scenario_end_to_end),
+      cmocka_unit_test(fixed_step_option),
+      cmocka_unit_test(bad_scenarios_exit_2_naming_the_field),
+      cmocka_unit_test(hold_test_exit_codes_and_json),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
