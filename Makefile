@@ -1,7 +1,7 @@
 # softgrasp: the entry point. Quick start on a fresh Debian 12 machine (as root):
 #   make demo     # plan the optimal 3-finger grasp of the apple preset, write its view
 #   make test     # build everything and run every suite
-# Other targets: deps, build, firmware, fuzz, bench, clean. SAN=1 builds with ASan+UBSan (own build dir).
+# Other targets: deps, build, firmware, fuzz, bench, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
 
 SHELL := /bin/bash
 JOBS  ?= $(shell nproc)
@@ -15,7 +15,7 @@ CMAKE_FLAGS += -DCMAKE_BUILD_TYPE=Release
 endif
 SOFTGRASP := $(BUILD)/bin/softgrasp
 
-.PHONY: all deps build firmware fuzz test demo bench clean help
+.PHONY: all deps build firmware fuzz test demo bench clean help flash
 
 all: build
 
@@ -56,12 +56,31 @@ demo: build
 	@echo "== the plan re-checked by softgrasp eval (its JSON read back) =="
 	$(SOFTGRASP) eval $(DEMO_DIR)/apple_plan.json | tail -n 3
 	@echo
+	@echo "== the plan validated dynamically by softgrasp sim --hold (each load applied in turn) =="
+	$(SOFTGRASP) sim --hold $(DEMO_DIR)/apple_plan.json --out $(DEMO_DIR) | tail -n 2
+	@echo
 	@echo "demo: plan $(DEMO_DIR)/apple_plan.json, 3D view $(DEMO_DIR)/apple_plan.html (open it in a browser)"
 
 bench: build
 	$(BUILD)/bench/bench_force_solver
 	@echo
 	$(BUILD)/bench/bench_synthesis 1000
+	@echo
+	$(BUILD)/bench/bench_can_hub
+	@echo
+	$(BUILD)/bench/bench_sim examples/sim_proposal_llr.yaml
+
+# Flash the built firmware over the STM32 ROM bootloader: make flash PORT=/dev/ttyUSB0 [FLASH_ARGS=...]
+# (softgrasp-flash --help; `$(BUILD)/bin/softgrasp-flash --list` shows the ports).
+# (PORT is checked when make reads this file, before anything is built.)
+ifneq ($(filter flash,$(MAKECMDGOALS)),)
+ifeq ($(PORT),)
+$(error make flash: no PORT given: make flash PORT=/dev/ttyUSB0 (ports: $(BUILD)/bin/softgrasp-flash --list))
+endif
+endif
+flash: build
+	@$(MAKE) --no-print-directory firmware
+	$(BUILD)/bin/softgrasp-flash --port $(PORT) $(FLASH_ARGS) $(BUILD)/firmware/softgrasp-stm32f4.bin
 
 clean:
 	rm -rf build build-san

@@ -12,6 +12,11 @@ foreach(src ${SOFTGRASP_TEST_SOURCES})
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE softgrasp_core ${SOFTGRASP_MODULE_LIBS} PkgConfig::CMOCKA)
+  # Host suites may call the firmware's portable core (e.g. the simulated hand vs its kinematics).
+  if(TARGET firmware_core)
+    target_link_libraries(${name} PRIVATE firmware_core)
+    target_compile_definitions(${name} PRIVATE SOFTGRASP_WITH_FIRMWARE_CORE=1)
+  endif()
   target_compile_definitions(${name} PRIVATE
     SOFTGRASP_BIN="${CMAKE_BINARY_DIR}/bin/softgrasp"
     SOFTGRASP_EXAMPLES="${CMAKE_SOURCE_DIR}/examples"
