@@ -3,7 +3,7 @@
 // mu_k = 0.40, a Dragon Skin fingertip of E = 0.9 MPa) give those constants back within the
 // reported intervals; the material file is read by `softgrasp eval`; F/T log columns are mapped
 // with --columns; bad files exit 2 naming the line or column and write nothing.
-#include "sg_test.hpp"
+#include "host/cli_run.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,44 +13,6 @@
 
 #include "softgrasp/io/presets.hpp"
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-static std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-static std::string scratch() {
-  static std::string dir;
-  if (dir.empty()) {
-    char tmpl[] = "/tmp/softgrasp-fit-cli-XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  return dir;
-}
-
-static std::string path_of(const std::string& name) { return scratch() + "/" + name; }
-
-static std::string write_file(const std::string& name, const std::string& text) {
-  std::ofstream(path_of(name)) << text;
-  return path_of(name);
-}
-
-static Run run(const std::string& args) {
-  const std::string out = path_of("stdout"), err = path_of("stderr");
-  const std::string cmd = std::string(SOFTGRASP_BIN) + " " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 static std::string ex(const char* name) { return std::string(SOFTGRASP_EXAMPLES) + "/fit/" + name; }
 

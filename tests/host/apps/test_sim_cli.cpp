@@ -1,7 +1,7 @@
 // Tests for `softgrasp sim` (host/apps/softgrasp/cmd_sim.cpp): the proposal's scenario end to
 // end (CSV columns, the object at rest until contact, then driven toward the target), the hold
 // test's exit codes and JSON, and bad files exiting 2 with the field named.
-#include "sg_test.hpp"
+#include "host/cli_run.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,43 +10,6 @@
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::string scratch() {
-  static std::string dir;
-  if (dir.empty()) {
-    char tmpl[] = "/tmp/softgrasp-sim-cli-XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  return dir;
-}
-
-std::string write_file(const std::string& name, const std::string& text) {
-  const std::string p = scratch() + "/" + name;
-  std::ofstream(p) << text;
-  return p;
-}
-
-Run run(const std::string& args) {
-  const std::string out = scratch() + "/stdout", err = scratch() + "/stderr";
-  const std::string cmd = std::string(SOFTGRASP_BIN) + " " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> v;

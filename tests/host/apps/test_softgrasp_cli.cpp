@@ -1,7 +1,7 @@
 // Tests for the softgrasp command line: exit codes (0 ok, 1 infeasible, 2 bad input), one
 // message naming the field on stderr, nothing on stdout when the input is bad, and the JSON
 // output's contract fields.
-#include "sg_test.hpp"
+#include "host/cli_run.hpp"
 
 #include <sys/wait.h>
 
@@ -14,44 +14,6 @@
 #include <string>
 #include <unistd.h>
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-static std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Fixture: a private scratch directory per process.
-static std::string scratch() {
-  static std::string dir;
-  if (dir.empty()) {
-    char tmpl[] = "/tmp/softgrasp-cli-XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  return dir;
-}
-
-static std::string write_file(const std::string& name, const std::string& text) {
-  const std::string p = scratch() + "/" + name;
-  std::ofstream(p) << text;
-  return p;
-}
-
-static Run run(const std::string& args) {
-  const std::string out = scratch() + "/stdout", err = scratch() + "/stderr";
-  const std::string cmd = std::string(SOFTGRASP_BIN) + " " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 static const char* kTwoFingers = R"(
 object:

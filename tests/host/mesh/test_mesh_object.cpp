@@ -3,7 +3,7 @@
 // plans on a generated mesh; a scan fitted by `softgrasp fit shape` is planned; bad meshes are
 // rejected with exit 2 and a message naming the problem (empty, open, flipped, units missing,
 // unknown or wrong).
-#include "sg_test.hpp"
+#include "host/cli_run.hpp"
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -16,43 +16,6 @@
 
 using namespace softgrasp;
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
-static std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-static std::string scratch() {
-  static std::string dir;
-  if (dir.empty()) {
-    char tmpl[] = "/tmp/softgrasp-mesh-XXXXXX";
-    dir = mkdtemp(tmpl);
-  }
-  return dir;
-}
-
-static std::string write_file(const std::string& name, const std::string& text) {
-  const std::string p = scratch() + "/" + name;
-  std::ofstream(p) << text;
-  return p;
-}
-
-static Run run(const std::string& args) {
-  const std::string out = scratch() + "/stdout", err = scratch() + "/stderr";
-  const std::string cmd = std::string(SOFTGRASP_BIN) + " " + args + " >" + out + " 2>" + err;
-  const int st = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 // A 40 mm sphere mesh as OBJ text in the given unit scale (vertices / scale).
 static std::string sphere_obj(double scale, int drop_triangle = -1, int flip_triangle = -1) {
