@@ -12,6 +12,9 @@ GripController::GripController(GripControllerParams p) : p_(std::move(p)) {
   latched_.assign(k, false);
   if (p_.latch_contact && !p_.engage_on_surface)
     throw std::invalid_argument("GripController: latch_contact needs engage_on_surface (the object's shape)");
+  if (p_.latch_contact && !p_.latch_position && p_.r_pos_B_m.empty()) p_.r_pos_B_m = p_.r_B_m;
+  if (!p_.r_pos_B_m.empty() && p_.r_pos_B_m.size() != k)
+    throw std::invalid_argument("GripController: one position-control point per finger");
 }
 
 GripTerms grip_terms(const GripControllerParams& p, int i, const RigidBodyState& obj, const FingerSensing& f) {
@@ -26,12 +29,6 @@ GripTerms grip_terms(const GripControllerParams& p, int i, const RigidBodyState&
   const Eigen::Vector3d ft = f.tip_W_m + R * n;
   const Eigen::Vector3d ft_v = f.tip_v_W_m_s + R * n_dot;
   GripTerms g;
-  const Eigen::Vector3d e = cp + p.penetration_m * n - ft;                      // A.9
-  const Eigen::Vector3d e_dot = cp_v + p.penetration_m * n_dot - ft_v;
-  g.grasp_N = p.kp_grasp.cwiseProduct(e) + p.kd_grasp.cwiseProduct(e_dot);     // A.10
-  const Eigen::Vector3d cp_des = p.target_q_WB.toRotationMatrix() * p.r_B_m[i] + p.target_p_W_m;
-  const Eigen::Vector3d ep = cp_des - cp;                                       // A.11
-  g.pos_N = p.kp_pos.cwiseProduct(ep) - p.kd_pos.cwiseProduct(cp_v);           // A.12 (cp_des fixed)
   double x = p.engage_radius_m - (ft - cp).norm();
   if (p.engage_on_surface) {
     // Gap of the tip to the surface along the ray from the centre (F(t q) = t^(2/e1) F(q)): an
@@ -42,6 +39,19 @@ GripTerms grip_terms(const GripControllerParams& p, int i, const RigidBodyState&
     x = p.engage_radius_m - (gap - R);
   }
   g.engage = smooth_step(x, p.engage_gain_per_m);  // A.19
+  const double pen = p.penetration_approach_m < 0.0
+                         ? p.penetration_m
+                         : p.penetration_approach_m + g.engage * (p.penetration_m - p.penetration_approach_m);
+  const Eigen::Vector3d e = cp + pen * n - ft;                      // A.9
+  const Eigen::Vector3d e_dot = cp_v + pen * n_dot - ft_v;
+  g.grasp_N = p.kp_grasp.cwiseProduct(e) + p.kd_grasp.cwiseProduct(e_dot);     // A.10
+  const Eigen::Vector3d& r_pos = p.r_pos_B_m.empty() ? p.r_B_m[i] : p.r_pos_B_m[i];
+  const Eigen::Vector3d rho_pos = R0 * r_pos;
+  const Eigen::Vector3d cp_pos = rho_pos + obj.p_W_m;
+  const Eigen::Vector3d cp_pos_v = obj.v_W_m_s + obj.w_W_rad_s.cross(rho_pos);
+  const Eigen::Vector3d cp_des = p.target_q_WB.toRotationMatrix() * r_pos + p.target_p_W_m;
+  const Eigen::Vector3d ep = cp_des - cp_pos;                                   // A.11
+  g.pos_N = p.kp_pos.cwiseProduct(ep) - p.kd_pos.cwiseProduct(cp_pos_v);       // A.12 (cp_des fixed)
   return g;
 }
 
@@ -57,7 +67,7 @@ void GripController::compute(const ControlInput& in, ControlOutput& out) {
       const Eigen::Matrix3d R0 = in.object.q_WB.toRotationMatrix();
       const ClosestPoint c = closest_point(p_.shape, R0.transpose() * (f.tip_W_m - in.object.p_W_m));
       p_.r_B_m[i] = c.p_B_m;
-      p_.n_in_B[i] = -c.n_B;
+      if (p_.latch_normal) p_.n_in_B[i] = -c.n_B;
       latched_[i] = true;
       g = grip_terms(p_, static_cast<int>(i), in.object, f);
     }

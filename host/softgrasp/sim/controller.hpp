@@ -83,6 +83,27 @@ struct GripControllerParams {
   /// that lands off its nominal point keeps pulling toward it tangentially and A.9 and A.12
   /// balance with the object off target. Needs engage_on_surface (the shape).
   bool latch_contact = false;
+  /// Deviation from A.9 (off when negative, the default): the nominal penetration before
+  /// contact. delta_pen is then engaged through A.19's s like tau_pos,
+  /// e = cp + (d0 + s (delta_pen - d0)) cp_n - ft with d0 this value, so that a large delta_pen
+  /// (a grip that friction can carry A.12's force with) does not aim the approach through the
+  /// object. The term ds/dt delta_pen cp_n is left out of d(ft_err)/dt.
+  double penetration_approach_m = -1;
+  /// With latch_contact: whether the normal is re-anchored too (the surface normal where the tip
+  /// lands). Off keeps the nominal normals: with antipodal nominal points the fingers' delta_pen
+  /// pushes then cancel on the object (deviation from the latch's own rule, not from A.9: cp_n
+  /// stays the nominal point's normal); latched normals that are not antipodal leave a net
+  /// push that A.12 balances with the object off target.
+  bool latch_normal = true;
+  /// With latch_contact: whether A.11-A.12 move the latched points too (true) or keep the
+  /// nominal points r_B_m given at construction (false). Nominal points on the grip axis make
+  /// A.12 independent of the roll about that axis, which two point contacts cannot control
+  /// (only A.18's torsional friction damps it); latched points off the axis couple that roll
+  /// into the object's position error.
+  bool latch_position = true;
+  /// A.11-A.12's points when set (object frame), else r_B_m. Filled by GripController when
+  /// latch_position is off.
+  std::vector<Eigen::Vector3d> r_pos_B_m;
 };
 
 class GripController final : public Controller {

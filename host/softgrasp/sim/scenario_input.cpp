@@ -162,8 +162,11 @@ Scenario read_scenario(const nlohmann::json& doc, const std::string& base_dir) {
     if (c.has("kd_pos")) gp.kd_pos = read_gain(c.child("kd_pos"));
     if (c.has("engage")) {
       const JsonReader e = c.child("engage");
-      e.expect_object({"gain_per_m", "radius_m", "on", "latch"});
+      e.expect_object({"gain_per_m", "radius_m", "on", "latch", "latch_normal", "latch_position", "penetration_approach_m"});
       if (e.has("latch")) gp.latch_contact = e.child("latch").boolean();
+      if (e.has("latch_normal")) gp.latch_normal = e.child("latch_normal").boolean();
+      if (e.has("latch_position")) gp.latch_position = e.child("latch_position").boolean();
+      if (e.has("penetration_approach_m")) gp.penetration_approach_m = e.child("penetration_approach_m").nonnegative();
       if (e.has("on")) {
         const std::string on = e.child("on").string();
         if (on == "surface") gp.engage_on_surface = true;

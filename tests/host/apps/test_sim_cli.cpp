@@ -46,7 +46,7 @@ static void proposal_scenario_end_to_end(void**) {
   col("finger1_pos_fz_N");
   col("right_swing_q_rad");
   double t_contact = -1, last_t = 0, x = 0, y = 0, z = 0;
-  int rows = 0;
+  int rows = 0, rows_free_after_grasp = 0;
   while (std::getline(csv, line)) {
     const std::vector<std::string> c = split(line);
     assert_int_equal(c.size(), head.size());
@@ -60,6 +60,9 @@ static void proposal_scenario_end_to_end(void**) {
       SG_ASSERT_NEAR(std::stod(c[3]), 0.1, 1e-12);
       SG_ASSERT_NEAR(std::stod(c[vy]), 0.0, 1e-12);
     }
+    // Once grasped the object is never let go: both fingers in contact at every sample after
+    // 1.3 s (the first touch at ~1.1 s bounces for a few ms, the grip holds from ~1.22 s).
+    if (t > 1.3 && !(std::stod(c[fn0]) > 0 && std::stod(c[fn1]) > 0)) ++rows_free_after_grasp;
     last_t = t;
     x = std::stod(c[1]);
     y = std::stod(c[2]);
@@ -69,9 +72,10 @@ static void proposal_scenario_end_to_end(void**) {
   SG_ASSERT_NEAR(last_t, 5.0, 1e-9);
   // "About one second" until contact (Figure A.4(a)).
   SG_ASSERT_TRUE_MSG(t_contact > 0.6 && t_contact < 1.5, "first contact at %g s", t_contact);
-  // Then driven toward the target at the origin: at 5 s far closer than the start (0.224 m away).
+  SG_ASSERT_TRUE_MSG(rows_free_after_grasp == 0, "%d samples after 1.3 s without both contacts", rows_free_after_grasp);
+  // Then driven to the target at the origin (0.224 m from the start): 2.0 mm away at 5 s.
   const double dist = std::sqrt(x * x + y * y + z * z);
-  SG_ASSERT_TRUE_MSG(dist < 0.08, "object at %g m from the target after 5 s", dist);
+  SG_ASSERT_TRUE_MSG(dist < 0.005, "object at %g m from the target after 5 s", dist);
   assert_true(r.out.find("figure_a4.png") != std::string::npos);
   if (r.out.find("not drawn") == std::string::npos) assert_true(access((out + "/figure_a4.png").c_str(), R_OK) == 0);
 }
@@ -95,7 +99,9 @@ static void bad_scenarios_exit_2_naming_the_field(void**) {
       {"  object: {position_m: [0.0, 0.2, 0.1]}", "  object: {position_m: [0.0, 0.2]}", "initial.object.position_m"},
       {"gravity_m_s2: [0, 0, 0]", "gravity: [0, 0, 0]", "gravity"},
       {"integrator: {method: adaptive", "integrator: {method: implicit", "integrator.method"},
-      {"mu: 2.0 ", "mu: -1.0 ", "contact.mu"},
+      {"mu: 1.0 ", "mu: -1.0 ", "contact.mu"},
+      {"latch_position: false,", "latch_position: 3,", "controller.engage.latch_position"},
+      {"penetration_approach_m: 0.05}", "penetration_approach_m: -0.05}", "controller.engage.penetration_approach_m"},
   };
   for (const Case& c : cases) {
     std::string text = base;

@@ -73,6 +73,91 @@ static void grip_controller_maps_through_the_jacobian(void**) {
   assert_int_equal(out.channels.size(), c.channel_names().size());
 }
 
+// penetration_approach_m: delta = d0 + s (delta_pen - d0). Same pose as grip_terms_by_hand, where
+// e_y = 0.25 - delta - 0.29 and s is the engagement computed there (unchanged by the option).
+static void penetration_engaged_through_the_step(void**) {
+  GripControllerParams p;
+  p.r_B_m = {Eigen::Vector3d(0.05, 0, 0)};
+  p.n_in_B = {Eigen::Vector3d(-1, 0, 0)};
+  p.tip_radius_m = {0.01};
+  p.penetration_m = 0.02;
+  p.penetration_approach_m = 0.005;
+  p.kp_grasp = Eigen::Vector3d(5, 6, 7);
+  p.engage_radius_m = 0.04;  // |ft - cp| = 0.041231: s = smooth_step(-0.001231, 1000) = 0.079
+  p.engage_gain_per_m = 1000;
+  RigidBodyState obj;
+  obj.p_W_m = Eigen::Vector3d(0, 0.2, 0.1);
+  obj.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  FingerSensing f;
+  f.tip_W_m = Eigen::Vector3d(0.01, 0.3, 0.1);
+  const GripTerms g = grip_terms(p, 0, obj, f);
+  const double s = smooth_step(0.04 - std::sqrt(0.01 * 0.01 + 0.04 * 0.04), 1000);
+  SG_ASSERT_NEAR(g.engage, s, 1e-12);
+  assert_true(s > 0.05 && s < 0.9);
+  SG_ASSERT_NEAR(g.grasp_N.y(), 6 * (-0.04 - (0.005 + s * 0.015)), 1e-12);
+  SG_ASSERT_NEAR(g.grasp_N.x(), 5 * -0.01, 1e-12);
+  // Far from the object (s ~ 0) the approach aims only d0 inside; in full contact, delta_pen.
+  f.tip_W_m = Eigen::Vector3d(0.01, 0.5, 0.1);  // e_y = 0.25 - delta - 0.49
+  SG_ASSERT_NEAR(grip_terms(p, 0, obj, f).grasp_N.y(), 6 * (-0.24 - 0.005), 1e-9);
+  p.penetration_approach_m = -1;  // off: A.9 as written
+  SG_ASSERT_NEAR(grip_terms(p, 0, obj, f).grasp_N.y(), 6 * (-0.24 - 0.02), 1e-12);
+}
+
+// Latch on a sphere of radius 0.05 at the origin: the tip (radius 0.01) touches at 45 deg in the
+// x-y plane, off the nominal point (0.05, 0, 0). latch_normal false keeps the nominal normal
+// (-1, 0, 0); latch_position false keeps A.11-A.12 on the nominal point.
+static void latch_keeps_nominal_normal_and_position_point(void**) {
+  GripControllerParams p;
+  p.r_B_m = {Eigen::Vector3d(0.05, 0, 0)};
+  p.n_in_B = {Eigen::Vector3d(-1, 0, 0)};
+  p.tip_radius_m = {0.01};
+  p.penetration_m = 0.1;
+  p.kp_grasp = Eigen::Vector3d(5, 5, 5);
+  p.kd_grasp = Eigen::Vector3d::Zero();
+  p.kp_pos = Eigen::Vector3d(10, 10, 10);
+  p.kd_pos = Eigen::Vector3d::Zero();
+  p.target_p_W_m = Eigen::Vector3d(0, 0, -0.1);
+  p.engage_on_surface = true;
+  p.engage_radius_m = 1e-3;
+  p.shape = make_superquadric(Eigen::Vector3d(0.05, 0.05, 0.05), 1, 1);
+  p.latch_contact = true;
+  p.latch_normal = false;
+  p.latch_position = false;
+  const double c45 = std::sqrt(0.5);
+  const Eigen::Vector3d touch(0.05 * c45, 0.05 * c45, 0);
+  ControlInput in;
+  FingerSensing f;
+  f.q = Eigen::VectorXd::Zero(3);
+  f.qd = Eigen::VectorXd::Zero(3);
+  f.tip_W_m = touch * (0.06 / 0.05);  // tip centre 0.01 outside the touched point: gap 0
+  f.J_W = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 3);
+  f.J_W.topRows<3>().setIdentity();
+  in.fingers = {f};
+  GripController c(p);
+  ControlOutput out;
+  c.compute(in, out);
+  assert_true(c.latched()[0]);
+  SG_ASSERT_NEAR((c.params().r_B_m[0] - touch).norm(), 0.0, 1e-6);
+  SG_ASSERT_NEAR((c.params().n_in_B[0] - Eigen::Vector3d(-1, 0, 0)).norm(), 0.0, 1e-12);
+  // s = smooth_step(1e-3, 2000) = 0.982. A.9 on the latched point with the nominal normal:
+  // ft = tip + R n = tip - (0.01, 0, 0); e = touch + 0.1 (-1, 0, 0) - ft.
+  const double s = smooth_step(1e-3, 2e3);
+  const Eigen::Vector3d ft = f.tip_W_m - Eigen::Vector3d(0.01, 0, 0);
+  const Eigen::Vector3d e = touch + Eigen::Vector3d(-0.1, 0, 0) - ft;
+  // A.11 on the nominal point: cp_des - cp = (0.05, 0, -0.1) - (0.05, 0, 0) = (0, 0, -0.1).
+  const Eigen::Vector3d F = 5 * e + s * Eigen::Vector3d(0, 0, -1.0);
+  SG_ASSERT_NEAR((out.tau[0] - F).norm(), 0.0, 1e-6);
+  // Default latch: the normal and A.11's point are the touched ones.
+  p.latch_normal = true;
+  p.latch_position = true;
+  GripController d(p);
+  d.compute(in, out);
+  SG_ASSERT_NEAR((d.params().n_in_B[0] + touch.normalized()).norm(), 0.0, 1e-6);
+  const Eigen::Vector3d e2 = touch - 0.1 * touch.normalized() - (f.tip_W_m - 0.01 * touch.normalized());
+  const Eigen::Vector3d F2 = 5 * e2 + s * 10 * (Eigen::Vector3d(0, 0, -0.1));
+  SG_ASSERT_NEAR((out.tau[0] - F2).norm(), 0.0, 1e-6);
+}
+
 static void joint_pd(void**) {
   JointPdController c({Eigen::Vector2d(1.0, 2.0)}, {Eigen::Vector2d(10, 20)}, {Eigen::Vector2d(1, 2)});
   ControlInput in;
@@ -91,6 +176,8 @@ int main(void) {
       cmocka_unit_test(smooth_step_values),
       cmocka_unit_test(grip_terms_by_hand),
       cmocka_unit_test(grip_controller_maps_through_the_jacobian),
+      cmocka_unit_test(penetration_engaged_through_the_step),
+      cmocka_unit_test(latch_keeps_nominal_normal_and_position_point),
       cmocka_unit_test(joint_pd),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
