@@ -127,7 +127,9 @@ FingerData make_finger_data(const FingerModel& finger) {
   d.n.assign(n, Vector3d::Zero());
   d.tau_scratch = Eigen::VectorXd::Zero(m);
   d.zero_scratch = Eigen::VectorXd::Zero(m);
-  d.ldlt = Eigen::LDLT<Eigen::MatrixXd>(m);
+  // Factor the identity once so the decomposition's status (m_info) is set: Eigen 3.4 leaves it
+  // uninitialised until compute(), and copying this workspace would read it (UBSan caught that).
+  d.ldlt.compute(Eigen::MatrixXd::Identity(m, m));
   return d;
 }
 
