@@ -12,6 +12,8 @@ inline constexpr const char* kWrench = "SOFTGRASP_WRENCH";              // finge
 inline constexpr const char* kHandStatus = "SOFTGRASP_HAND_STATUS";     // hand_status_t, bridge -> host, 50 Hz + transitions
 inline constexpr const char* kBridgeStatus = "SOFTGRASP_BRIDGE_STATUS"; // bridge_status_t, 1 Hz + changes
 inline constexpr const char* kLoadTest = "SOFTGRASP_LOAD_TEST";         // load_test_event_t, on events
+inline constexpr const char* kPlantCommand = "SOFTGRASP_PLANT_COMMAND"; // plant_command_t, test rig -> softgrasp-plant
+inline constexpr const char* kPlantState = "SOFTGRASP_PLANT_STATE";     // plant_state_t, softgrasp-plant, 100 Hz
 
 // Regular expression matching every channel above (lcm-logger -c, lcm-spy).
 inline constexpr const char* kAllRegex = "SOFTGRASP_.*";

@@ -1,0 +1,43 @@
+// The firmware under test in a hardware-in-the-loop run, behind one small interface so the
+// orchestrator does not care whether it is the POSIX process (firmware/ports/posix) or the ARM
+// image in QEMU (firmware/ports/qemu): both join the sim CAN bus and expose one serial line per
+// finger's servo bus, which the plant opens as the servos' side.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace softgrasp::hil {
+
+struct FirmwareLaunch {
+  std::string dir;       // scratch directory of the run (sockets, logs of the process)
+  std::string can_dir;   // the sim bus's socket directory (sim_bus.hpp)
+  std::string bus_name;  // the sim bus's name: the hub is can_dir/bus_name.hub
+};
+
+class FirmwareTarget {
+ public:
+  virtual ~FirmwareTarget() = default;
+  /// Starts the firmware; returns when it is ready (its servo lines exist and it has joined the
+  /// bus). Throws std::runtime_error naming what failed (binary missing, no ready line in time).
+  virtual void start(const FirmwareLaunch& launch) = 0;
+  /// Paths of the three servo-bus serial lines (finger 0..2), valid after start().
+  virtual std::vector<std::string> servo_paths() const = 0;
+  /// True while the process runs.
+  virtual bool alive() = 0;
+  /// Stops the process (SIGTERM, then SIGKILL after 2 s) and reaps it; idempotent.
+  virtual void stop() = 0;
+  /// "posix" or "qemu".
+  virtual std::string name() const = 0;
+  /// Timing assertions apply (false under QEMU: its wall clock is emulated, qemu-notes.md).
+  virtual bool timing_is_real() const = 0;
+};
+
+/// build/bin/softgrasp_fw_posix --can DIR/fw.sock HUB --ptys (helper "hil").
+std::unique_ptr<FirmwareTarget> make_posix_target(const std::string& bin_dir);
+/// qemu-system-arm -M netduinoplus2 with build/firmware/softgrasp-qemu.elf, serial0 relayed to
+/// the hub, serial1..3 on ptys (helper "qemu").
+std::unique_ptr<FirmwareTarget> make_qemu_target(const std::string& build_dir);
+
+}  // namespace softgrasp::hil
