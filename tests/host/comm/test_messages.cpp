@@ -15,6 +15,8 @@
 #include "softgrasp/hand_state_t.hpp"
 #include "softgrasp/hand_status_t.hpp"
 #include "softgrasp/load_test_event_t.hpp"
+#include "softgrasp/plant_command_t.hpp"
+#include "softgrasp/plant_state_t.hpp"
 extern "C" {
 #include "softgrasp_lcm/softgrasp_grasp_plan_t.h"
 #include "softgrasp_lcm/softgrasp_hand_command_t.h"
@@ -210,6 +212,45 @@ static void every_message_round_trips(void** state) {
   e.held = 1;
   e.note = "x";
   assert_true(round_trip(e).wrench[5] == e.wrench[5]);
+
+  plant_command_t pc{};
+  pc.utime = 13;
+  pc.seq = 14;
+  pc.kind = "servo_overload";
+  pc.target = 5;
+  pc.value = 1;
+  for (int i = 0; i < 6; ++i) pc.wrench[i] = g.d();
+  pc.ramp_s = 0.25;
+  pc.duration_s = 0.1;
+  pc.note = "x";
+  const plant_command_t pc2 = round_trip(pc);
+  assert_string_equal(pc2.kind.c_str(), "servo_overload");
+  assert_true(pc2.wrench[4] == pc.wrench[4]);
+
+  plant_state_t ps{};
+  ps.utime = 15;
+  ps.t_s = g.d();
+  for (int i = 0; i < 3; ++i) {
+    ps.object_p_H_m[i] = g.d();
+    ps.displacement_m[i] = g.d();
+    ps.contact_active[i] = i != 1;
+    ps.contact_slipping[i] = i == 2;
+    ps.normal_force_N[i] = g.d();
+    ps.tangential_force_N[i] = g.d();
+    ps.peak_normal_force_N[i] = g.d();
+    ps.peak_pressure_Pa[i] = g.d() * 1e5;
+    ps.ft_silent[i] = i == 0;
+    for (int j = 0; j < 3; ++j) {
+      ps.q_rad[i][j] = g.d();
+      ps.servo_error[i][j] = static_cast<int16_t>(i * 3 + j);
+    }
+  }
+  for (int i = 0; i < 4; ++i) ps.object_q_HO[i] = g.d();
+  for (int i = 0; i < 6; ++i) ps.load[i] = g.d();
+  ps.damage_pressure_Pa = 2.9e5;
+  const plant_state_t ps2 = round_trip(ps);
+  assert_int_equal(ps2.servo_error[2][1], 7);
+  assert_true(ps2.q_rad[1][2] == ps.q_rad[1][2] && ps2.contact_slipping[2] && !ps2.contact_active[1]);
 }
 
 // The C generator's bytes equal the C++ generator's for the same values: one wire format.
@@ -334,9 +375,11 @@ static void fingerprints_are_distinct(void** state) {
   (void)state;
   const int64_t h[] = {grasp_plan_t::getHash(),     hand_setpoints_t::getHash(), hand_command_t::getHash(),
                        hand_state_t::getHash(),     fingertip_wrench_t::getHash(), hand_status_t::getHash(),
-                       bridge_status_t::getHash(),  load_test_event_t::getHash()};
-  for (size_t i = 0; i < 8; ++i)
-    for (size_t j = i + 1; j < 8; ++j) assert_true(h[i] != h[j]);
+                       bridge_status_t::getHash(),  load_test_event_t::getHash(), plant_command_t::getHash(),
+                       plant_state_t::getHash()};
+  const size_t n = sizeof h / sizeof h[0];
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) assert_true(h[i] != h[j]);
   // The fingerprint on the wire is the type's hash, big-endian (LCM's format).
   Filler g;
   const std::vector<uint8_t> b = encode(make_command(g));
