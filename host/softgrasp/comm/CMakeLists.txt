@@ -7,6 +7,22 @@ file(GLOB SOFTGRASP_COMM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_library(softgrasp_comm STATIC ${SOFTGRASP_COMM_SOURCES})
 target_include_directories(softgrasp_comm PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/firmware/core/include)
 target_link_libraries(softgrasp_comm PUBLIC softgrasp_core softgrasp_lcm_cpp softgrasp_lcm_c firmware_core)
+# log2csv's per-type columns, generated from the .lcm files (one source of truth).
+find_program(SOFTGRASP_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SOFTGRASP_PYTHON3)
+  find_program(SOFTGRASP_PYTHON3 python3 REQUIRED)
+endif()
+set(csv_gen ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_command(
+  OUTPUT ${csv_gen}/lcm_csv_includes.inc ${csv_gen}/lcm_csv_fields.inc
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${csv_gen}
+  COMMAND ${SOFTGRASP_PYTHON3} ${CMAKE_SOURCE_DIR}/tools/lcm_csv_gen.py ${csv_gen}/lcm_csv_includes.inc
+          ${csv_gen}/lcm_csv_fields.inc ${SOFTGRASP_LCM_FILES}
+  DEPENDS ${CMAKE_SOURCE_DIR}/tools/lcm_csv_gen.py ${SOFTGRASP_LCM_FILES}
+  COMMENT "lcm_csv_gen: log2csv columns of lcm_types/*.lcm"
+  VERBATIM)
+target_sources(softgrasp_comm PRIVATE ${csv_gen}/lcm_csv_includes.inc ${csv_gen}/lcm_csv_fields.inc)
+target_include_directories(softgrasp_comm PRIVATE ${csv_gen})
 if(TARGET softgrasp_can)
   target_link_libraries(softgrasp_comm PUBLIC softgrasp_can)
 endif()

@@ -11,18 +11,11 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "softgrasp/bridge_status_t.hpp"
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
 #include "softgrasp/common/error.hpp"
-#include "softgrasp/fingertip_wrench_t.hpp"
-#include "softgrasp/grasp_plan_t.hpp"
-#include "softgrasp/hand_command_t.hpp"
-#include "softgrasp/hand_setpoints_t.hpp"
-#include "softgrasp/hand_state_t.hpp"
-#include "softgrasp/hand_status_t.hpp"
 #include "softgrasp/io/plot.hpp"
-#include "softgrasp/load_test_event_t.hpp"
+#include "lcm_csv_includes.inc"
 
 namespace softgrasp::comm {
 namespace {
@@ -48,152 +41,13 @@ struct Row {
     names.push_back(n);
     values.push_back(q + "\"");
   }
-  template <typename T>
-  void arr(const std::string& n, const T* v, int len) {
-    for (int i = 0; i < len; ++i) num(n + "_" + std::to_string(i), static_cast<double>(v[i]));
-  }
-  template <typename T>
-  void arr2(const std::string& n, const T (*v)[3], int rows) {
-    for (int i = 0; i < rows; ++i) arr(n + "_" + std::to_string(i), v[i], 3);
-  }
-  void boolean_arr(const std::string& n, const int8_t* v, int len) {
-    for (int i = 0; i < len; ++i) integer(n + "_" + std::to_string(i), v[i] ? 1 : 0);
-  }
 };
 
 using Rows = std::vector<Row>;
 
-void fields(const hand_state_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.integer("mode", m.mode);
-  r.integer("faults", m.faults);
-  r.integer("fingers_valid", m.fingers_valid);
-  r.arr2("q_rad", m.q_rad, 3);
-  r.arr2("p_tip_m", m.p_tip_m, 3);
-  r.boolean_arr("in_contact", m.in_contact, 3);
-  r.arr("contact_step", m.contact_step, 3);
-  r.boolean_arr("sensor_ok", m.sensor_ok, 3);
-  r.boolean_arr("servos_ok", m.servos_ok, 3);
-  out.push_back(r);
-}
-
-void fields(const fingertip_wrench_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.integer("fingers_valid", m.fingers_valid);
-  r.arr2("force_N", m.force_N, 3);
-  r.arr2("torque_Nm", m.torque_Nm, 3);
-  r.arr("normal_force_N", m.normal_force_N, 3);
-  out.push_back(r);
-}
-
-void fields(const hand_status_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.integer("mode", m.mode);
-  r.integer("prev_mode", m.prev_mode);
-  r.integer("reason", m.reason);
-  r.integer("counter", m.counter);
-  r.integer("faults", m.faults);
-  r.integer("fault_fingers", m.fault_fingers);
-  r.integer("ready", m.ready);
-  r.integer("missed_transitions", m.missed_transitions);
-  r.text("text", m.text);
-  out.push_back(r);
-}
-
-void fields(const hand_command_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.integer("seq", m.seq);
-  r.integer("mode", m.mode);
-  r.integer("finger_mask", m.finger_mask);
-  r.integer("clear_faults", m.clear_faults ? 1 : 0);
-  r.integer("clear_mask", m.clear_mask);
-  r.integer("tare", m.tare ? 1 : 0);
-  r.arr("force_limit_N", m.force_limit_N, 3);
-  r.integer("send_gains", m.send_gains ? 1 : 0);
-  r.arr("kp_grasp_N_per_m", m.kp_grasp_N_per_m, 3);
-  r.arr("kd_grasp_Ns_per_m", m.kd_grasp_Ns_per_m, 3);
-  r.arr("kp_pos_N_per_m", m.kp_pos_N_per_m, 3);
-  r.arr("kd_pos_Ns_per_m", m.kd_pos_Ns_per_m, 3);
-  r.integer("tlm_period_ms", m.tlm_period_ms);
-  r.integer("status_period_ms", m.status_period_ms);
-  out.push_back(r);
-}
-
-void fields(const hand_setpoints_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.integer("seq", m.seq);
-  r.integer("finger_mask", m.finger_mask);
-  for (int f = 0; f < 3; ++f) {
-    const std::string s = std::to_string(f);
-    r.arr("p_HC_m_" + s, m.finger[f].p_HC_m, 3);
-    r.arr("n_H_" + s, m.finger[f].n_H, 3);
-    r.integer("target_is_force_" + s, m.finger[f].target_is_force ? 1 : 0);
-    r.num("target_" + s, m.finger[f].target);
-  }
-  out.push_back(r);
-}
-
-void fields(const grasp_plan_t& m, Rows& out) {
-  for (int i = 0; i < m.num_contacts; ++i) {
-    const plan_contact_t& c = m.contacts[static_cast<size_t>(i)];
-    Row r;
-    r.integer("utime", m.utime);
-    r.text("source", m.source);
-    r.text("criterion", m.criterion);
-    r.integer("feasible", m.feasible ? 1 : 0);
-    r.num("quality", m.quality);
-    r.num("margin", m.margin);
-    r.integer("num_contacts", m.num_contacts);
-    r.integer("contact", i);
-    r.arr("point_m", c.point_m, 3);
-    r.arr("push_dir", c.push_dir, 3);
-    r.arr("surface_rad", c.surface_rad, 2);
-    r.num("mu", c.mu);
-    r.integer("soft", c.soft ? 1 : 0);
-    r.num("planned_normal_force_N", c.planned_normal_force_N);
-    r.num("normal_force_limit_N", c.normal_force_limit_N);
-    r.num("penetration_setpoint_m", c.penetration_setpoint_m);
-    out.push_back(r);
-  }
-}
-
-void fields(const bridge_status_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.text("can_url", m.can_url);
-  r.text("can_state", m.can_state);
-  r.integer("hand_alive", m.hand_alive ? 1 : 0);
-  r.integer("hand_silent_us", m.hand_silent_us);
-  r.integer("host_active", m.host_active ? 1 : 0);
-  r.integer("can_rx_frames", m.can_rx_frames);
-  r.integer("can_tx_frames", m.can_tx_frames);
-  r.integer("can_tx_failures", m.can_tx_failures);
-  r.integer("can_malformed", m.can_malformed);
-  r.integer("can_unknown_id", m.can_unknown_id);
-  r.integer("lcm_malformed", m.lcm_malformed);
-  r.integer("can_reopens", m.can_reopens);
-  r.text("last_error", m.last_error);
-  out.push_back(r);
-}
-
-void fields(const load_test_event_t& m, Rows& out) {
-  Row r;
-  r.integer("utime", m.utime);
-  r.text("test_id", m.test_id);
-  r.integer("step", m.step);
-  r.text("kind", m.kind);
-  r.arr("wrench", m.wrench, 6);
-  r.arr("displacement_m", m.displacement_m, 3);
-  r.num("rotation_rad", m.rotation_rad);
-  r.integer("held", m.held ? 1 : 0);
-  r.text("note", m.note);
-  out.push_back(r);
-}
+// fields(const T&, Rows&) for every message type, generated from lcm_types/*.lcm by
+// tools/lcm_csv_gen.py (the flattening rules are in log_csv.hpp).
+#include "lcm_csv_fields.inc"
 
 struct Decoder {
   const char* name;
@@ -212,11 +66,7 @@ Decoder decoder(const char* name) {
 }
 
 const std::vector<Decoder>& decoders() {
-  static const std::vector<Decoder> table = {
-      decoder<grasp_plan_t>("grasp_plan_t"),         decoder<hand_setpoints_t>("hand_setpoints_t"),
-      decoder<hand_command_t>("hand_command_t"),     decoder<hand_state_t>("hand_state_t"),
-      decoder<fingertip_wrench_t>("fingertip_wrench_t"), decoder<hand_status_t>("hand_status_t"),
-      decoder<bridge_status_t>("bridge_status_t"),   decoder<load_test_event_t>("load_test_event_t")};
+  static const std::vector<Decoder> table = {SOFTGRASP_LCM_CSV_DECODERS};
   return table;
 }
 

@@ -1,10 +1,16 @@
 // `softgrasp log2csv LOG --out DIR`: an LCM log file (lcm-logger's event log) decoded into one
 // CSV per channel with the generated types. The decoder is chosen per message by its 8-byte
 // fingerprint (a table of every softgrasp type), so channel names do not matter; each row
-// starts with t_s (log time since the first event [s]) and the message's utime, then the
-// fields flattened with their names and units: arrays as name_i, name_i_j (grasp_plan_t: one
-// row per contact). Unknown types, malformed messages and a channel that changes type are
-// counted and reported, never fatal.
+// starts with t_s (log time since the first event [s]), then the message's fields in their
+// .lcm order with their names (which carry the units). The columns are generated from
+// lcm_types/*.lcm by tools/lcm_csv_gen.py, so a new field or message needs no edit here:
+//   scalar -> one column (boolean 0/1, string quoted); array name[3][3] -> name_i_j;
+//   nested struct -> its fields under their own names, an array of them finger[3] with the
+//   element index after the member name (p_HC_m_<finger>_<axis>); a variable-length array of
+//   structs (grasp_plan_t.contacts) -> one row per element, the other fields repeated, plus an
+//   index column named as the array without its trailing s (contact).
+// Unknown types, malformed messages and a channel that changes type are counted and reported,
+// never fatal.
 #pragma once
 
 #include <cstdint>

@@ -5,6 +5,9 @@
 // those events counted; a file that is not a log is refused; --plot draws two PNGs.
 #include "sg_test.hpp"
 
+#include "softgrasp/hand_setpoints_t.hpp"
+#include "softgrasp/plant_state_t.hpp"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -182,6 +185,43 @@ static void bad_events_are_counted_and_the_rest_decoded(void** state) {
   assert_true(named);
 }
 
+// The columns come from the .lcm files (tools/lcm_csv_gen.py), so a new message needs no
+// hand-written list: plant_state_t and a nested hand_setpoints_t, column counts by hand from
+// the declarations (t_s + every scalar + every array element).
+static void every_field_of_the_lcm_files_becomes_a_column(void** state) {
+  (void)state;
+  const std::string log = scratch() + "/plant.lcmlog";
+  {
+    lcm::LCM out("file://" + log + "?mode=w");
+    plant_state_t ps{};
+    ps.utime = 5;
+    ps.servo_error[2][1] = 32;
+    ps.normal_force_N[2] = 2.75;
+    ps.contact_slipping[1] = 1;
+    out.publish(channels::kPlantState, &ps);
+    hand_setpoints_t sp{};
+    sp.finger[2].p_HC_m[0] = 0.0625;
+    sp.finger[1].target_is_force = 1;
+    out.publish(channels::kSetpoints, &sp);
+  }
+  const std::string dir = scratch() + "/plantcsv";
+  const comm::LogCsvResult r = comm::log_to_csv(log, dir);
+  assert_int_equal(r.channels.size(), 2);
+  const Csv ps = read_csv(dir + "/SOFTGRASP_PLANT_STATE.csv");
+  // plant_state_t: utime, t_s, p[3], q[4], disp[3], rot, fixture, load[6], 6 x [3] per finger,
+  // damage, q_rad[3][3], servo_error[3][3], ft_silent[3]; plus the log's t_s column.
+  const size_t fields = 1 + 1 + 3 + 4 + 3 + 1 + 1 + 6 + 6 * 3 + 1 + 9 + 9 + 3;
+  assert_int_equal(ps.header.size(), 1 + fields);
+  SG_ASSERT_NEAR(ps.num(0, "servo_error_2_1"), 32, 0);
+  SG_ASSERT_NEAR(ps.num(0, "normal_force_N_2"), 2.75, 0);
+  SG_ASSERT_NEAR(ps.num(0, "contact_slipping_1"), 1, 0);
+  const Csv sp = read_csv(dir + "/SOFTGRASP_SETPOINTS.csv");
+  // utime, seq, finger_mask, then per finger p_HC_m[3], n_H[3], target_is_force, target.
+  assert_int_equal(sp.header.size(), 1 + 3 + 3 * 8);
+  SG_ASSERT_NEAR(sp.num(0, "p_HC_m_2_0"), 0.0625, 0);
+  SG_ASSERT_NEAR(sp.num(0, "target_is_force_1"), 1, 0);
+}
+
 static void a_file_that_is_not_a_log_is_refused(void** state) {
   (void)state;
   const std::string p = scratch() + "/notalog.txt";
@@ -207,6 +247,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(a_log_becomes_one_csv_per_channel_with_its_numbers),
       cmocka_unit_test(bad_events_are_counted_and_the_rest_decoded),
+      cmocka_unit_test(every_field_of_the_lcm_files_becomes_a_column),
       cmocka_unit_test(a_file_that_is_not_a_log_is_refused),
   };
   const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
