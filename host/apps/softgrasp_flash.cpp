@@ -1,6 +1,7 @@
 // softgrasp-flash: flash the hand's firmware over the STM32 ROM bootloader (AN3155, UART 8E1).
 //   softgrasp-flash [--port DEV] [--baud N] [--list] [--mass-erase] [--force] [--no-go]
-//                   [--base ADDR] [--boot-seq dtr-rts|none] [--verify-only] IMAGE
+//                   [--base ADDR] [--boot-seq dtr-rts|none] [--verify-only]
+//                   [--autobaud-timeout-ms N] [--timeout-ms N] [--erase-margin-ms N] [--retries N] IMAGE
 // Exit codes: 0 the image was written and its read-back matched (or, --verify-only, matched);
 // 1 a device error (no answer, NACK, wrong or unknown chip, reset mid-write, verify mismatch,
 // serial I/O); 2 bad input (unreadable image, image larger than the flash, bad arguments).
@@ -72,7 +73,19 @@ int main(int argc, char** argv) {
   app.add_flag("--mass-erase", mass_erase, "erase the whole flash instead of only the sectors the image needs");
   app.add_flag("--force", force, "flash a known chip other than the STM32F405 the firmware is built for");
   app.add_flag("--no-go", no_go, "do not start the firmware after verifying it");
-  app.add_option("--base", base_text, "load address of a raw .bin image (default 0x08000000)");
+  CLI::Option* base_opt =
+      app.add_option("--base", base_text, "load address of a raw .bin image (default 0x08000000; ELF and HEX carry their own)");
+  BootloaderTimeouts timeouts;
+  int retries = FlashOptions{}.block_retries, erase_margin_ms = FlashOptions{}.erase_margin_ms;
+  app.add_option("--autobaud-timeout-ms", timeouts.autobaud_ms, "wait for the ACK of 0x7F [ms]")
+      ->check(CLI::Range(1, 60000));
+  app.add_option("--timeout-ms", timeouts.ack_ms,
+                 "wait for each ACK, Read Memory data, Write Memory block and Go [ms] (slow adapters, long cables)")
+      ->check(CLI::Range(1, 60000));
+  app.add_option("--erase-margin-ms", erase_margin_ms,
+                 "added to the datasheet worst-case erase time of the sectors erased [ms]")
+      ->check(CLI::Range(0, 600000));
+  app.add_option("--retries", retries, "attempts per 256-byte block after a NACK or timeout")->check(CLI::Range(0, 100));
   app.add_option("--boot-seq", boot_seq, "dtr-rts: RTS drives BOOT0, DTR drives NRST (reset into the bootloader first)")
       ->check(CLI::IsMember({"dtr-rts", "none"}));
   app.add_flag("--verify-only", verify_only, "only read back and compare, write nothing");
@@ -87,6 +100,10 @@ int main(int argc, char** argv) {
     if (image_path.empty()) throw InputError("IMAGE", "no firmware image given (softgrasp-flash --port DEV IMAGE)");
     if (port.empty()) throw InputError("--port", "no serial port given; `softgrasp-flash --list` shows the ports");
     const FirmwareImage image = load_firmware_image(image_path, parse_address(base_text));
+    if (base_opt->count() > 0 && image.format != ImageFormat::kBin)
+      throw InputError("--base", std::string("applies to a raw .bin image only; ") + image_path + " is " +
+                                     to_string(image.format) + ", which carries its own load addresses: drop --base");
+    timeouts.read_ms = timeouts.write_ms = timeouts.go_ms = timeouts.ack_ms;
     // Refuse an image that cannot fit the expected part before touching the device.
     (void)plan_flash(*find_chip(kPidStm32F405), image, mass_erase);
 
@@ -102,12 +119,14 @@ int main(int argc, char** argv) {
       sp->set_dtr(false);
       sleep_ms(50);
     }
-    Stm32Bootloader bl(*sp);
+    Stm32Bootloader bl(*sp, timeouts);
     FlashOptions opt;
     opt.mass_erase = mass_erase;
     opt.force = force;
     opt.go = !no_go;
     opt.verify_only = verify_only;
+    opt.block_retries = retries;
+    opt.erase_margin_ms = erase_margin_ms;
     std::unique_ptr<ProgressBar> bar;
     std::string bar_phase;
     const bool tty = isatty(STDERR_FILENO) == 1;

@@ -140,6 +140,12 @@ static void test_nack_and_lost_byte_recovered(void**) {
   SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
   assert_non_null(strstr(r.out.c_str(), "retried blocks: 2"));
   expect_flash_holds(final_flash(s), img, 1024 * 1024, 0xFF);
+  // The same NACK with --retries 0: the block is not retried and the run fails (exit 1).
+  Sim t;
+  start_sim(t, {"--nack-write", "3"});
+  const sg_pty::Run q = flash(t, {"--retries", "0", path});
+  SG_ASSERT_TRUE_MSG(q.code == 1, "exit %d: %s", q.code, q.err.c_str());
+  assert_non_null(strstr(q.err.c_str(), "NACK"));
 }
 
 static void test_reset_mid_write_detected_then_second_run(void**) {
@@ -176,6 +182,17 @@ static void test_bad_input_exit_2(void**) {
   assert_int_equal(r.code, 2);
   r = flash(s, {"--boot-seq", "sideways", big});
   assert_int_equal(r.code, 2);
+  // --base is for raw images: with a HEX (its own addresses) it is refused, not ignored.
+  const std::string good_hex = ":020000040800F2\n:0400000001020304F2\n:00000001FF\n";
+  const std::string ghex = write_file("good.hex", Bytes(good_hex.begin(), good_hex.end()));
+  r = flash(s, {"--base", "0x08004000", ghex});
+  assert_int_equal(r.code, 2);
+  assert_non_null(strstr(r.err.c_str(), "--base"));
+  assert_non_null(strstr(r.err.c_str(), "good.hex is Intel HEX"));
+  r = flash(s, {"--timeout-ms", "0", ghex});
+  assert_int_equal(r.code, 2);
+  r = flash(s, {"--retries", "-1", ghex});
+  assert_int_equal(r.code, 2);
   // Nothing of this reached the device: its flash is still erased.
   const Bytes f = final_flash(s);
   assert_int_equal(std::count(f.begin(), f.end(), uint8_t(0xFF)), 1024 * 1024);
@@ -207,7 +224,8 @@ static void test_no_answer_and_boot_sequence(void**) {
   int master = posix_openpt(O_RDWR | O_NOCTTY);
   assert_true(master >= 0 && grantpt(master) == 0 && unlockpt(master) == 0);
   const std::string slave = ptsname(master);
-  const sg_pty::Run q = sg_pty::run({sg_pty::ns_tool(), "--", kBin + "/softgrasp-flash", "--port", slave, path}, scratch(), 30.0);
+  const sg_pty::Run q = sg_pty::run(
+      {sg_pty::ns_tool(), "--", kBin + "/softgrasp-flash", "--autobaud-timeout-ms", "50", "--port", slave, path}, scratch(), 30.0);
   close(master);
   assert_int_equal(q.code, 1);
   assert_non_null(strstr(q.err.c_str(), "no answer"));
