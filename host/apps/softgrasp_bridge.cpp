@@ -6,7 +6,6 @@
 // going. Exit: 0 after a signal or --duration, 2 bad arguments or a bus/LCM that cannot be
 // opened at start.
 #include <poll.h>
-#include <signal.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -17,12 +16,9 @@
 #include "softgrasp/comm/bridge.hpp"
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
-#include "softgrasp/common/error.hpp"
+#include "tool_main.hpp"
 
 namespace {
-
-volatile sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 void log_line(const std::string& s) {
   const std::time_t t = std::time(nullptr);
@@ -47,50 +43,36 @@ int main(int argc, char** argv) {
   app.add_option("--host-timeout-ms", host_ms, "stop refreshing COMMAND this long after the last hand_command_t (default 250)")->check(CLI::Range(20, 60000));
   app.add_option("--duration", duration_s, "stop after this many seconds (default: run until a signal)")->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet, "only problems on stderr, not every transition");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  std::unique_ptr<lcm::LCM> lcm;
-  std::unique_ptr<CanBus> bus;
-  try {
-    lcm = comm::open_lcm(lcm_url);
-    bus = open_can_bus(can_url);
-  } catch (const InputError& e) {
-    std::fprintf(stderr, "softgrasp-bridge: %s\n", e.what());
-    return 2;
-  }
-  struct sigaction sa{};
-  sa.sa_handler = on_signal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);
+  return tool::run_tool("softgrasp-bridge", app, argc, argv, [&] {
+    std::unique_ptr<lcm::LCM> lcm = comm::open_lcm(lcm_url);
+    std::unique_ptr<CanBus> bus = open_can_bus(can_url);
+    tool::install_stop_handlers();
 
-  comm::BridgeConfig cfg;
-  cfg.hand_silent_us = silent_ms * 1000LL;
-  cfg.host_timeout_us = host_ms * 1000LL;
-  comm::Bridge bridge(
-      *lcm, std::move(bus), [can_url]() { return open_can_bus(can_url); }, cfg,
-      [quiet](const std::string& s) {
-        if (!quiet || s.rfind("hand: ", 0) != 0) log_line(s);
-      });
-  log_line("bridging LCM " + lcm_url + " <-> CAN " + can_url);
-  const int64_t t0 = comm::monotonic_us();
-  while (!g_stop) {
-    const int64_t now = comm::monotonic_us();
-    if (duration_s > 0 && now - t0 >= static_cast<int64_t>(duration_s * 1e6)) break;
-    bridge.step(now);
-    pollfd fds[2] = {{bridge.lcm_fd(), POLLIN, 0}, {bridge.can_fd(), POLLIN, 0}};
-    const int n = bridge.can_fd() >= 0 ? 2 : 1;
-    const int timeout_ms = static_cast<int>((bridge.next_deadline_us(comm::monotonic_us()) + 999) / 1000);
-    poll(fds, static_cast<nfds_t>(n), timeout_ms);
-  }
-  const comm::BridgeCounters& c = bridge.counters();
-  bridge.publish_status();
-  log_line("stopped: CAN rx " + std::to_string(c.can_rx) + " tx " + std::to_string(c.can_tx) + " (failed " +
-           std::to_string(c.can_tx_failures) + "), malformed CAN " + std::to_string(c.can_malformed) + ", unknown IDs " +
-           std::to_string(c.can_unknown_id) + ", rejected LCM " + std::to_string(c.lcm_malformed) + ", reopens " +
-           std::to_string(c.can_reopens));
-  return 0;
+    comm::BridgeConfig cfg;
+    cfg.hand_silent_us = silent_ms * 1000LL;
+    cfg.host_timeout_us = host_ms * 1000LL;
+    comm::Bridge bridge(
+        *lcm, std::move(bus), [can_url]() { return open_can_bus(can_url); }, cfg,
+        [quiet](const std::string& s) {
+          if (!quiet || s.rfind("hand: ", 0) != 0) log_line(s);
+        });
+    log_line("bridging LCM " + lcm_url + " <-> CAN " + can_url);
+    const int64_t t0 = comm::monotonic_us();
+    while (!tool::stop_requested()) {
+      const int64_t now = comm::monotonic_us();
+      if (duration_s > 0 && now - t0 >= static_cast<int64_t>(duration_s * 1e6)) break;
+      bridge.step(now);
+      pollfd fds[2] = {{bridge.lcm_fd(), POLLIN, 0}, {bridge.can_fd(), POLLIN, 0}};
+      const int n = bridge.can_fd() >= 0 ? 2 : 1;
+      const int timeout_ms = static_cast<int>((bridge.next_deadline_us(comm::monotonic_us()) + 999) / 1000);
+      poll(fds, static_cast<nfds_t>(n), timeout_ms);
+    }
+    const comm::BridgeCounters& c = bridge.counters();
+    bridge.publish_status();
+    log_line("stopped: CAN rx " + std::to_string(c.can_rx) + " tx " + std::to_string(c.can_tx) + " (failed " +
+             std::to_string(c.can_tx_failures) + "), malformed CAN " + std::to_string(c.can_malformed) + ", unknown IDs " +
+             std::to_string(c.can_unknown_id) + ", rejected LCM " + std::to_string(c.lcm_malformed) + ", reopens " +
+             std::to_string(c.can_reopens));
+    return 0;
+  });
 }

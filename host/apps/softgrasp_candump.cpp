@@ -3,21 +3,16 @@
 // ("(SECONDS.USEC) IFACE III#DATA", host/softgrasp/can/can_log.hpp) on stdout, or appends them
 // to FILE. Stops after N frames, after S seconds, on SIGINT/SIGTERM, or when the bus goes down
 // (exit 1); counters on stderr. Exit 2: bad URL or options.
-#include <CLI/CLI.hpp>
-
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "softgrasp/can/can_bus.hpp"
 #include "softgrasp/can/can_log.hpp"
-#include "softgrasp/common/error.hpp"
+#include "tool_main.hpp"
 
 namespace {
-volatile std::sig_atomic_t g_stop = 0;
-void on_stop(int) { g_stop = 1; }
 
 // The log's interface name: the SocketCAN interface, the sim bus name, "slcan0" for an adapter.
 std::string default_iface(const softgrasp::CanUrl& u) {
@@ -37,19 +32,8 @@ int main(int argc, char** argv) {
   app.add_option("--iface", iface, "interface name written in the log");
   app.add_option("--count", count, "stop after N frames (0 = no limit)")->check(CLI::NonNegativeNumber);
   app.add_option("--timeout", timeout_s, "stop after S seconds (0 = no limit)")->check(CLI::NonNegativeNumber);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
-  try {
-    struct sigaction sa {};
-    sa.sa_handler = on_stop;
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+  return softgrasp::tool::run_tool("softgrasp-candump", app, argc, argv, [&] {
+    softgrasp::tool::install_stop_handlers();
     const softgrasp::CanUrl u = softgrasp::parse_can_url(url);
     if (iface.empty()) iface = default_iface(u);
     if (iface.find_first_of(" \t\n") != std::string::npos) throw softgrasp::InputError("--iface", "no spaces in an interface name");
@@ -59,7 +43,7 @@ int main(int argc, char** argv) {
     const auto t_end = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<long long>(timeout_s * 1e6));
     long frames = 0;
     int rc = 0;
-    while (!g_stop && (count == 0 || frames < count)) {
+    while (!softgrasp::tool::stop_requested() && (count == 0 || frames < count)) {
       if (timeout_s > 0 && std::chrono::steady_clock::now() >= t_end) break;
       softgrasp::CanFrame f;
       const softgrasp::CanStatus s = bus->receive(f, 100);
@@ -82,11 +66,5 @@ int main(int argc, char** argv) {
     std::cerr << "softgrasp-candump " << url << ": frames=" << frames << " malformed=" << st.rx_malformed
               << " unsupported=" << st.rx_unsupported << " adapter_errors=" << st.adapter_errors << std::endl;
     return rc;
-  } catch (const softgrasp::InputError& e) {
-    std::cerr << "softgrasp-candump: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "softgrasp-candump: internal error: " << e.what() << "\n";
-    return 3;
-  }
+  });
 }

@@ -6,19 +6,15 @@
 // Prints "softgrasp-canhub: bus NAME ready at PATH" on stdout once bound. Fault settings change
 // at run time with `!set KEY=VALUE` control datagrams (sim_hub_control); SIGUSR1 prints the
 // counters on stderr; SIGINT/SIGTERM stop it (counters on stderr, exit 0). Exit 2: bad input.
-#include <CLI/CLI.hpp>
-
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 
 #include "softgrasp/can/can_hub.hpp"
-#include "softgrasp/common/error.hpp"
+#include "tool_main.hpp"
 
 namespace {
-volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_report = 0;
-void on_stop(int) { g_stop = 1; }
 void on_report(int) { g_report = 1; }
 }  // namespace
 
@@ -36,26 +32,15 @@ int main(int argc, char** argv) {
   app.add_option("--faults", o.faults_path, "fault notes (default: the log's name with .faults)");
   app.add_option("--reorder-hold-ms", o.reorder_hold_ms, "longest hold of a reordered frame past its due time [ms]")
       ->check(CLI::Range(0, 60000));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
-  try {
+  return softgrasp::tool::run_tool("softgrasp-canhub", app, argc, argv, [&] {
+    softgrasp::tool::install_stop_handlers();
     struct sigaction sa {};
-    sa.sa_handler = on_stop;  // no SA_RESTART: poll() returns early
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
     sa.sa_handler = on_report;
     sigaction(SIGUSR1, &sa, nullptr);
-    std::signal(SIGPIPE, SIG_IGN);
     softgrasp::CanHub hub(o);
     std::printf("softgrasp-canhub: bus %s ready at %s\n", o.name.c_str(), hub.path().c_str());
     std::fflush(stdout);
-    while (!g_stop) {
+    while (!softgrasp::tool::stop_requested()) {
       hub.poll_once(100);
       if (g_report) {
         g_report = 0;
@@ -65,11 +50,5 @@ int main(int argc, char** argv) {
     }
     std::cerr << "softgrasp-canhub " << o.name << ": exit " << softgrasp::format_hub_stats(hub.stats()) << std::endl;
     return 0;
-  } catch (const softgrasp::InputError& e) {
-    std::cerr << "softgrasp-canhub: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "softgrasp-canhub: internal error: " << e.what() << "\n";
-    return 3;
-  }
+  });
 }

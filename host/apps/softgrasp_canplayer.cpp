@@ -4,15 +4,13 @@
 // is read and checked before the first frame goes out: a bad line is reported as FILE:LINE and
 // nothing is sent (exit 2). Extended and remote frames, which the host protocol does not use,
 // are skipped and counted. Exit 1 when the bus goes down or frames time out.
-#include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <iostream>
 #include <thread>
 
 #include "softgrasp/can/can_bus.hpp"
 #include "softgrasp/can/can_log.hpp"
-#include "softgrasp/common/error.hpp"
+#include "tool_main.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-canplayer: replay a candump log onto a CAN bus"};
@@ -22,15 +20,7 @@ int main(int argc, char** argv) {
   app.add_option("URL", url, "socketcan:IFACE, slcan:DEVICE[@BITRATE] or sim:NAME")->required();
   app.add_option("--iface", iface, "replay only the frames of this interface of the log");
   app.add_flag("--no-timing", no_timing, "send back to back instead of with the log's timing");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
-  try {
+  return softgrasp::tool::run_tool("softgrasp-canplayer", app, argc, argv, [&] {
     const auto records = softgrasp::read_candump_log(file);
     auto bus = softgrasp::open_can_bus(url);
     long sent = 0, skipped = 0, timeouts = 0;
@@ -55,11 +45,5 @@ int main(int argc, char** argv) {
     std::cerr << "softgrasp-canplayer " << file << " -> " << url << ": sent=" << sent
               << " skipped=" << skipped << " (extended or remote) timeouts=" << timeouts << std::endl;
     return timeouts ? 1 : 0;
-  } catch (const softgrasp::InputError& e) {
-    std::cerr << "softgrasp-canplayer: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "softgrasp-canplayer: internal error: " << e.what() << "\n";
-    return 3;
-  }
+  });
 }
