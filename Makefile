@@ -15,7 +15,7 @@ CMAKE_FLAGS += -DCMAKE_BUILD_TYPE=Release
 endif
 SOFTGRASP := $(BUILD)/bin/softgrasp
 
-.PHONY: all deps build firmware fuzz test demo bench clean help flash
+.PHONY: all deps build firmware fuzz test demo bench clean help flash hil
 
 all: build
 
@@ -59,7 +59,20 @@ demo: build
 	@echo "== the plan validated dynamically by softgrasp sim --hold (each load applied in turn) =="
 	$(SOFTGRASP) sim --hold $(DEMO_DIR)/apple_plan.json --out $(DEMO_DIR) | tail -n 2
 	@echo
-	@echo "demo: plan $(DEMO_DIR)/apple_plan.json, 3D view $(DEMO_DIR)/apple_plan.html (open it in a browser)"
+	@echo "== the plan on the hand firmware (POSIX port) and the simulated plant: hardware in the loop =="
+	$(BUILD)/bin/softgrasp-hil --scenario nominal --plan $(DEMO_DIR)/apple_plan.json --out $(DEMO_DIR)/hil --loads 12 --summary
+	@echo
+	@echo "demo: plan $(DEMO_DIR)/apple_plan.json, 3D view $(DEMO_DIR)/apple_plan.html (open it in a browser), HIL plots $(DEMO_DIR)/hil/nominal/*.png"
+
+# Hardware-in-the-loop (root: a private network namespace): every scenario on the POSIX firmware
+# (TARGET=qemu: the ARM image in QEMU); the plan of `make demo` is planned when missing.
+TARGET ?= posix
+HIL_DIR := $(BUILD)/hil
+hil: build
+	@if [ "$(TARGET)" = qemu ]; then $(MAKE) --no-print-directory firmware; fi
+	@mkdir -p $(HIL_DIR)
+	@test -f $(HIL_DIR)/apple_plan.json || $(SOFTGRASP) plan examples/apple_plan.yaml --out $(HIL_DIR)/apple_plan.json > /dev/null
+	$(BUILD)/bin/softgrasp-hil --target $(TARGET) --plan $(HIL_DIR)/apple_plan.json --out $(HIL_DIR)
 
 bench: build
 	$(BUILD)/bench/bench_force_solver
@@ -68,7 +81,14 @@ bench: build
 	@echo
 	$(BUILD)/bench/bench_can_hub
 	@echo
+	$(BUILD)/bench/bench_qemu_relay $(BUILD)
+	@echo
 	$(BUILD)/bench/bench_sim examples/sim_proposal_llr.yaml
+	@echo
+	$(BUILD)/bench/bench_plant
+	@echo
+	@mkdir -p $(BUILD)/bench-hil && test -f $(BUILD)/bench-hil/apple_plan.json || $(SOFTGRASP) plan examples/apple_plan.yaml --out $(BUILD)/bench-hil/apple_plan.json > /dev/null
+	$(BUILD)/bin/softgrasp-hil --bench --plan $(BUILD)/bench-hil/apple_plan.json --out $(BUILD)/bench-hil --no-plots --summary
 
 # Flash the built firmware over the STM32 ROM bootloader: make flash PORT=/dev/ttyUSB0 [FLASH_ARGS=...]
 # (softgrasp-flash --help; `$(BUILD)/bin/softgrasp-flash --list` shows the ports).

@@ -103,8 +103,9 @@ static void can_init(void) {
   CAN_FM1R &= ~3u;
   CAN_FS1R |= 3u;
   CAN_FFA1R &= ~3u;
-  CAN_FR1(0) = 0x000u << 21; CAN_FR2(0) = (0x780u << 21) | 0x4u; /* IDE must be 0 */
-  CAN_FR1(1) = 0x100u << 21; CAN_FR2(1) = (0x780u << 21) | 0x4u;
+  /* the filter set of hand_protocol.h (sg_can_hand_accepts); the mask's IDE bit: IDE must be 0 */
+  CAN_FR1(0) = SG_CAN_FILTER_SENSORS_ID << 21; CAN_FR2(0) = (SG_CAN_FILTER_SENSORS_MASK << 21) | 0x4u;
+  CAN_FR1(1) = SG_CAN_FILTER_HOST_ID << 21; CAN_FR2(1) = (SG_CAN_FILTER_HOST_MASK << 21) | 0x4u;
   CAN_FA1R |= 3u;
   CAN_FMR &= ~CAN_FMR_FINIT;
   CAN_IER = CAN_IER_FMPIE0 | CAN_IER_TMEIE | CAN_IER_BOFIE | CAN_IER_ERRIE;

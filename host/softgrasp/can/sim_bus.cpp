@@ -26,6 +26,10 @@ std::atomic<unsigned> g_socket_counter{0};
 
 using Clock = std::chrono::steady_clock;
 
+// How long a full hub queue (EAGAIN) is waited out when announcing or sending a control
+// datagram before the hub counts as absent [ms].
+constexpr int kAnnounceRetryMs = 1000;
+
 int ms_left(Clock::time_point deadline) {
   const auto d = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
   return d > 0 ? static_cast<int>(d) : 0;
@@ -78,9 +82,16 @@ class SimBus final : public CanBus {
     self_ = p.dir + "/" + p.name + "." + std::to_string(::getpid()) + "." + std::to_string(g_socket_counter++);
     fd_ = bind_dgram(self_, url);
     fill_addr(hub_, p.hub);
-    // Announce: an empty datagram registers this node with the hub.
-    if (::sendto(fd_, "", 0, 0, reinterpret_cast<const sockaddr*>(&hub_), sizeof hub_) < 0) {
+    // Announce: an empty datagram registers this node with the hub. EAGAIN is a hub whose
+    // socket queue (net.unix.max_dgram_qlen datagrams) is full for the moment, e.g. while every
+    // node of a starting system announces at once: retried for up to kAnnounceRetryMs.
+    const auto give_up = Clock::now() + std::chrono::milliseconds(kAnnounceRetryMs);
+    while (::sendto(fd_, "", 0, 0, reinterpret_cast<const sockaddr*>(&hub_), sizeof hub_) < 0) {
       const int e = errno;
+      if ((e == EAGAIN || e == EWOULDBLOCK) && Clock::now() < give_up) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        continue;
+      }
       close_socket();
       throw InputError(url, no_hub_message(p, std::string("announce failed: ") + std::strerror(e)));
     }
@@ -209,8 +220,14 @@ std::string sim_hub_control(const std::string& target, const std::string& comman
   fill_addr(hub, p.hub);
   const std::string msg = "!" + command;
   std::string answer, why;
-  bool ok = ::sendto(fd, msg.data(), msg.size(), 0, reinterpret_cast<const sockaddr*>(&hub), sizeof hub) ==
-            static_cast<ssize_t>(msg.size());
+  bool ok = false;
+  const auto give_up = Clock::now() + std::chrono::milliseconds(kAnnounceRetryMs);
+  for (;;) {  // EAGAIN: the hub's queue is full for the moment (see the announce above)
+    ok = ::sendto(fd, msg.data(), msg.size(), 0, reinterpret_cast<const sockaddr*>(&hub), sizeof hub) ==
+         static_cast<ssize_t>(msg.size());
+    if (ok || (errno != EAGAIN && errno != EWOULDBLOCK) || Clock::now() >= give_up) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   if (!ok) why = std::string("send failed: ") + std::strerror(errno);
   else why = "no answer within " + std::to_string(timeout_ms) + " ms";
   if (ok) {

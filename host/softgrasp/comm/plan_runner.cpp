@@ -62,10 +62,11 @@ PlanRunner::PlanRunner(lcm::LCM& lcm, const grasp_plan_t& plan, RunOptions opt, 
     const plan_contact_t& c = plan_.contacts[static_cast<size_t>(i)];
     const std::string at = "contacts[" + std::to_string(i) + "].";
     finger_setpoint_t& s = setpoints_.finger[i];
-    Eigen::Vector3d p, n;
+    const Eigen::Matrix3d R = opt_.object_rotation.normalized().toRotationMatrix();
+    const Eigen::Vector3d n = R * Eigen::Vector3d(c.push_dir[0], c.push_dir[1], c.push_dir[2]);
+    const Eigen::Vector3d p = opt_.object_position_m + R * Eigen::Vector3d(c.point_m[0], c.point_m[1], c.point_m[2]) -
+                              opt_.fingertip_radius_m * n;
     for (int a = 0; a < 3; ++a) {
-      p[a] = opt_.object_position_m[a] + c.point_m[a];
-      n[a] = c.push_dir[a];
       s.p_HC_m[a] = p[a];
       s.n_H[a] = n[a];
     }
@@ -88,6 +89,13 @@ PlanRunner::PlanRunner(lcm::LCM& lcm, const grasp_plan_t& plan, RunOptions opt, 
       throw InputError(at + "normal_force_limit_N", fmt("%.3g N is not above the planned normal force", lim) +
                                                         fmt(" %.3g N: the hand would stop at its limit", c.planned_normal_force_N));
     cmd_.force_limit_N[i] = lim;
+    if (opt_.send_gains) {
+      cmd_.send_gains = true;
+      cmd_.kp_grasp_N_per_m[i] = opt_.kp_grasp_N_per_m;
+      cmd_.kd_grasp_Ns_per_m[i] = opt_.kd_grasp_Ns_per_m;
+      cmd_.kp_pos_N_per_m[i] = opt_.kp_pos_N_per_m;
+      cmd_.kd_pos_Ns_per_m[i] = opt_.kd_pos_Ns_per_m;
+    }
     standoff_m_[static_cast<size_t>(i)] = p - standoff_d_m_ * n;
     mask_ = static_cast<uint8_t>(mask_ | (1u << i));
   }

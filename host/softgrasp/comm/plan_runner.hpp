@@ -1,7 +1,8 @@
 // `softgrasp run PLAN.json`: executes a grasp plan over LCM, through softgrasp-bridge, on the
 // hand. The plan's contacts (object frame) become finger setpoints in the hand frame (object
-// centre at RunOptions::object_position_m, axes parallel to the hand's): contact i -> finger i,
-// point p_HC = p_object + point_m, push direction n = push_dir, target the plan's penetration
+// centre at RunOptions::object_position_m, orientation RunOptions::object_rotation R, by default
+// axes parallel to the hand's): contact i -> finger i, point p_HC = p_object + R point_m, push
+// direction n = R push_dir, target the plan's penetration
 // setpoint (or its planned normal force with force_target), force limit the contact's damage
 // limit (capped at what SP_DIR carries). The phases follow the hand's modes (hand_protocol.h,
 // supervisor.h):
@@ -20,6 +21,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -38,6 +40,17 @@ namespace softgrasp::comm {
 
 struct RunOptions {
   Eigen::Vector3d object_position_m{0.0, 0.0, 0.09};  // object centre in the hand frame [m]
+  // Object orientation in the hand frame (R_HO): setpoints p_HC = p + R point_m, n = R push_dir.
+  // Identity: the object's axes parallel to the hand's (hil/placement.hpp chooses another).
+  Eigen::Quaterniond object_rotation = Eigen::Quaterniond::Identity();
+  // > 0: the hand positions its fingertip sphere's centre (the firmware's forward kinematics end
+  // at the fingertip centre, hand_config.c), so the setpoint point is the contact point moved
+  // out along the push direction by this radius, p_HC - r n: the centre when the tip touches [m].
+  double fingertip_radius_m = 0.0;
+  // send_gains: the fingers' PD gains (A.10, A.12) sent with every command, else the hand keeps
+  // its own (hand_config.c: Kp_grasp 200, Kd_grasp 2, Kp_pos 100 N/m, Kd_pos 1 N s/m).
+  bool send_gains = false;
+  double kp_grasp_N_per_m = 200, kd_grasp_Ns_per_m = 2, kp_pos_N_per_m = 100, kd_pos_Ns_per_m = 1;
   bool force_target = false;      // command the planned normal force instead of the penetration
   double force_limit_N = 0.0;     // > 0: overrides the plan's damage limits [N]
   double approach_s = 2.0, approach_tol_m = 0.005;

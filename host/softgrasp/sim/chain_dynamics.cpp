@@ -1,5 +1,6 @@
 #include "softgrasp/sim/chain_dynamics.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -23,30 +24,44 @@ void check_size(const FingerModel& f, const Eigen::VectorXd& v, const char* what
                                 " entries, expected " + std::to_string(f.dofs()) + " (one per joint)");
 }
 
-/// Motion of the joint itself: rotation about / translation along the unit axis (joint frame).
-Eigen::Isometry3d joint_motion(const JointModel& j, double q) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  if (j.type == JointType::kRevolute)
-    X.linear() = Eigen::AngleAxisd(q, j.axis).toRotationMatrix();
-  else
-    X.translation() = j.axis * q;
-  return X;
-}
-
 /// Forward kinematics plus the world-frame link quantities every algorithm below uses: joint
-/// axes z_i, link COMs c_i. Frame origin P_i (= X_world_joint[i].translation()) lies on the
-/// joint axis for both joint types.
+/// axes z_i, link COMs c_i, link inertias I_i^W = R_i I_i R_i^T (shared by CRBA and RNEA).
+/// Frame origin P_i (= X_world_joint[i].translation()) lies on the joint axis for both joint
+/// types. Written with 3x3 rotations and translations rather than Isometry3d products (which
+/// Eigen evaluates out of line); the joint's own motion is Rodrigues' rotation
+/// R(q) = c I + s [a]x + (1 - c) a a^T about the unit axis a, or the translation a q.
 void kinematics(const FingerModel& f, FingerData& d, const Eigen::VectorXd& q) {
-  Eigen::Isometry3d X = f.X_world_base;
+  Matrix3d R = f.X_world_base.linear();
+  Vector3d p = f.X_world_base.translation();
   for (int i = 0; i < f.dofs(); ++i) {
-    const JointModel& j = f.joints[static_cast<size_t>(i)];
-    X = X * j.X_parent_joint;
-    d.axis_world[static_cast<size_t>(i)] = X.linear() * j.axis;  // unchanged by the joint's own motion
-    X = X * joint_motion(j, q[i]);
-    d.X_world_joint[static_cast<size_t>(i)] = X;
-    d.p_world_com_m[static_cast<size_t>(i)] = X * j.com_m;
+    const size_t u = static_cast<size_t>(i);
+    const JointModel& j = f.joints[u];
+    p += R * j.X_parent_joint.translation();
+    R = (R * j.X_parent_joint.linear()).eval();
+    const Vector3d z = R * j.axis;  // unchanged by the joint's own motion
+    d.axis_world[u] = z;
+    if (j.type == JointType::kRevolute) {
+      const double c = std::cos(q[i]), s = std::sin(q[i]);
+      const Vector3d& a = j.axis;
+      Matrix3d Rq = (1.0 - c) * (a * a.transpose());
+      Rq.diagonal().array() += c;
+      Rq(0, 1) -= s * a.z();
+      Rq(1, 0) += s * a.z();
+      Rq(0, 2) += s * a.y();
+      Rq(2, 0) -= s * a.y();
+      Rq(1, 2) -= s * a.x();
+      Rq(2, 1) += s * a.x();
+      R = (R * Rq).eval();
+    } else {
+      p += z * q[i];
+    }
+    Eigen::Isometry3d& X = d.X_world_joint[u];
+    X.linear() = R;
+    X.translation() = p;
+    d.p_world_com_m[u] = R * j.com_m + p;
+    d.I_world[u] = R * j.inertia_kg_m2 * R.transpose();
   }
-  d.p_world_tip_m = X * f.tip.center_m;
+  d.p_world_tip_m = R * f.tip.center_m + p;
 }
 
 /// Newton-Euler recursion with world-aligned vectors (Luh, Walker, Paul 1980; the vector form
@@ -92,8 +107,7 @@ void newton_euler(const FingerModel& f, FingerData& d, const Eigen::VectorXd& qd
   for (int i = n - 1; i >= 0; --i) {
     const size_t u = static_cast<size_t>(i);
     const JointModel& j = f.joints[u];
-    const Matrix3d R = d.X_world_joint[u].linear();
-    const Matrix3d Iw = R * j.inertia_kg_m2 * R.transpose();
+    const Matrix3d& Iw = d.I_world[u];
     const Vector3d P = d.X_world_joint[u].translation();
     const Vector3d s = d.p_world_com_m[u] - P;
     const Vector3d F = j.mass_kg * d.vd[u];
@@ -119,6 +133,7 @@ FingerData make_finger_data(const FingerModel& finger) {
   d.h = Eigen::VectorXd::Zero(m);
   d.axis_world.assign(n, Vector3d::Zero());
   d.p_world_com_m.assign(n, Vector3d::Zero());
+  d.I_world.assign(n, Matrix3d::Zero());
   d.w.assign(n, Vector3d::Zero());
   d.v.assign(n, Vector3d::Zero());
   d.wd.assign(n, Vector3d::Zero());
@@ -172,12 +187,13 @@ void rnea(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q,
     throw std::invalid_argument("finger '" + finger.name + "': rnea output tau aliases an input");
   kinematics(finger, data, q);
   newton_euler(finger, data, qd, qdd, g_world_mps2, tau);
+  for (int i = 0; i < finger.dofs(); ++i) tau[i] += finger.joints[static_cast<size_t>(i)].armature * qdd[i];
 }
 
-void mass_matrix(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q) {
-  check_data(finger, data);
-  check_size(finger, q, "q");
-  kinematics(finger, data, q);
+namespace {
+
+/// CRBA on the kinematics already in `data` (see mass_matrix).
+void composite_rigid_body(const FingerModel& finger, FingerData& data) {
   // Composite rigid body algorithm (Featherstone RBDA 6.2) in world-aligned vectors: walking
   // inward, the subtree i..n-1 is one rigid body of mass mc, COM cc and rotational inertia Ic
   // about cc. Unit motion of joint i moves it with twist S_i; its momentum is
@@ -191,13 +207,12 @@ void mass_matrix(const FingerModel& finger, FingerData& data, const Eigen::Vecto
   for (int i = n - 1; i >= 0; --i) {
     const size_t u = static_cast<size_t>(i);
     const JointModel& j = finger.joints[u];
-    const Matrix3d R = data.X_world_joint[u].linear();
     const Vector3d& ci = data.p_world_com_m[u];
     const double m_new = mc + j.mass_kg;
     const Vector3d c_new = (mc * cc + j.mass_kg * ci) / m_new;  // m_new > 0 (validate: every mass > 0)
     const Vector3d d1 = cc - c_new, d2 = ci - c_new;
     Ic = Ic + mc * (d1.squaredNorm() * Matrix3d::Identity() - d1 * d1.transpose()) +
-         R * j.inertia_kg_m2 * R.transpose() + j.mass_kg * (d2.squaredNorm() * Matrix3d::Identity() - d2 * d2.transpose());
+         data.I_world[u] + j.mass_kg * (d2.squaredNorm() * Matrix3d::Identity() - d2 * d2.transpose());
     mc = m_new;
     cc = c_new;
     const Vector3d& zi = data.axis_world[u];
@@ -219,6 +234,37 @@ void mass_matrix(const FingerModel& finger, FingerData& data, const Eigen::Vecto
       data.M(i, k) = Mki;
     }
   }
+  for (int i = 0; i < n; ++i) data.M(i, i) += finger.joints[static_cast<size_t>(i)].armature;  // rotor J_r N^2
+}
+
+/// M qdd = tau - h - damping .* qd on the kinematics already in `data`.
+void solve_forward_dynamics(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& qd,
+                            const Eigen::VectorXd& tau, const Eigen::Vector3d& g_world_mps2, Eigen::VectorXd& qdd) {
+  composite_rigid_body(finger, data);
+  data.zero_scratch.setZero(finger.dofs());
+  newton_euler(finger, data, qd, data.zero_scratch, g_world_mps2, data.h);
+  // A.14: D qdd + C qd + G + fric(qd) = tau, fric = viscous joint damping (Table A.1 "fric").
+  data.tau_scratch = tau - data.h;
+  for (int i = 0; i < finger.dofs(); ++i) data.tau_scratch[i] -= finger.joints[static_cast<size_t>(i)].damping * qd[i];
+  if (finger.dofs() == 3) {
+    // Three joints (every preset, the hold test's Cartesian tips): a fixed-size LDLT on the
+    // stack, the same factorisation as the dynamic one without its heap and loop overhead.
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt3(Eigen::Matrix3d(data.M));
+    qdd.resize(3);
+    qdd = ldlt3.solve(Eigen::Vector3d(data.tau_scratch));
+  } else {
+    data.ldlt.compute(data.M);
+    qdd = data.ldlt.solve(data.tau_scratch);
+  }
+}
+
+}  // namespace
+
+void mass_matrix(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q) {
+  check_data(finger, data);
+  check_size(finger, q, "q");
+  kinematics(finger, data, q);
+  composite_rigid_body(finger, data);
 }
 
 void bias_forces(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
@@ -234,16 +280,25 @@ void bias_forces(const FingerModel& finger, FingerData& data, const Eigen::Vecto
 void forward_dynamics(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q,
                       const Eigen::VectorXd& qd, const Eigen::VectorXd& tau, const Eigen::Vector3d& g_world_mps2,
                       Eigen::VectorXd& qdd) {
+  check_data(finger, data);
+  check_size(finger, q, "q");
+  check_size(finger, qd, "qd");
   check_size(finger, tau, "tau");
   if (&qdd == &q || &qdd == &qd || &qdd == &tau)
     throw std::invalid_argument("finger '" + finger.name + "': forward_dynamics output qdd aliases an input");
-  mass_matrix(finger, data, q);
-  bias_forces(finger, data, q, qd, g_world_mps2);
-  // A.14: D qdd + C qd + G + fric(qd) = tau, fric = viscous joint damping (Table A.1 "fric").
-  data.tau_scratch = tau - data.h;
-  for (int i = 0; i < finger.dofs(); ++i) data.tau_scratch[i] -= finger.joints[static_cast<size_t>(i)].damping * qd[i];
-  data.ldlt.compute(data.M);
-  qdd = data.ldlt.solve(data.tau_scratch);
+  kinematics(finger, data, q);  // once for both CRBA and RNEA
+  solve_forward_dynamics(finger, data, qd, tau, g_world_mps2, qdd);
+}
+
+void forward_dynamics_at_kinematics(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& qd,
+                                    const Eigen::VectorXd& tau, const Eigen::Vector3d& g_world_mps2,
+                                    Eigen::VectorXd& qdd) {
+  check_data(finger, data);
+  check_size(finger, qd, "qd");
+  check_size(finger, tau, "tau");
+  if (&qdd == &qd || &qdd == &tau)
+    throw std::invalid_argument("finger '" + finger.name + "': forward_dynamics output qdd aliases an input");
+  solve_forward_dynamics(finger, data, qd, tau, g_world_mps2, qdd);
 }
 
 double kinetic_energy(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q,
@@ -260,7 +315,7 @@ double kinetic_energy(const FingerModel& finger, FingerData& data, const Eigen::
     const JointModel& j = finger.joints[u];
     const Matrix3d R = data.X_world_joint[u].linear();
     const Vector3d wl = R.transpose() * data.w[u];  // angular velocity in the link frame
-    T += 0.5 * (j.mass_kg * data.v[u].squaredNorm() + wl.dot(j.inertia_kg_m2 * wl));
+    T += 0.5 * (j.mass_kg * data.v[u].squaredNorm() + wl.dot(j.inertia_kg_m2 * wl) + j.armature * qd[i] * qd[i]);
   }
   return T;
 }

@@ -30,6 +30,7 @@ struct FingerData {
   // Scratch (world axes): joint axes, link COMs, spatial velocities/accelerations/forces.
   std::vector<Eigen::Vector3d> axis_world;
   std::vector<Eigen::Vector3d> p_world_com_m;
+  std::vector<Eigen::Matrix3d> I_world;      ///< link inertia about its COM, world axes (R I R^T)
   std::vector<Eigen::Vector3d> w, v, wd, vd;  ///< link angular/linear velocity and acceleration of the COM
   std::vector<Eigen::Vector3d> f, n;          ///< force / moment transmitted through each joint (about joint origin)
   Eigen::VectorXd tau_scratch, zero_scratch;
@@ -64,6 +65,12 @@ void bias_forces(const FingerModel& finger, FingerData& data, const Eigen::Vecto
 void forward_dynamics(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q,
                       const Eigen::VectorXd& qd, const Eigen::VectorXd& tau, const Eigen::Vector3d& g_world_mps2,
                       Eigen::VectorXd& qdd);
+
+/// forward_dynamics on the kinematics already in `data` (from forward_kinematics or
+/// tip_jacobian at the same q: the simulator's right-hand side computes them once per finger).
+void forward_dynamics_at_kinematics(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& qd,
+                                    const Eigen::VectorXd& tau, const Eigen::Vector3d& g_world_mps2,
+                                    Eigen::VectorXd& qdd);
 
 /// Kinetic energy 1/2 sum_i (m_i |v_ci|^2 + w_i^T R I R^T w_i) [J].
 double kinetic_energy(const FingerModel& finger, FingerData& data, const Eigen::VectorXd& q,

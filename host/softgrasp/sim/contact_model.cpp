@@ -1,5 +1,6 @@
 #include "softgrasp/sim/contact_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -16,10 +17,49 @@ constexpr double kPi = 3.14159265358979323846;
 // solution; Weingarten: n . p_ij = -n_j . p_i). Quadratic, 2-3 iterations. Returns false when
 // the chart is degenerate there (poles) or it does not settle; the caller then asks the
 // analysis core's certified global closest_point.
+// What the tracking needs of the surface at (u, v) = (eta, omega): position, outward normal and
+// their first derivatives (no curvatures).
+struct TrackPoint {
+  Eigen::Vector3d p_B_m, n_B;
+  Eigen::Matrix<double, 3, 2> dp_duv, dn_duv;
+};
+
+// For an ellipsoid (e1 = e2 = 1) in closed form, which is the analysis core's surface_point
+// without its general-exponent powers and curvature computation (the tracker runs at every
+// right-hand-side evaluation): p = (a ce cw, b ce sw, c se), N = (ce cw / a, ce sw / b, se / c)
+// (the gradient direction of F), n = N / |N|, dn = (I - n n^T) dN / |N|. Otherwise surface_point.
+TrackPoint track_point(const Superquadric& shape, double u, double v) {
+  TrackPoint t;
+  if (shape.e1 == 1.0 && shape.e2 == 1.0) {
+    const double eta = std::clamp(u, -0.5 * kPi, 0.5 * kPi);
+    const double se = std::sin(eta), ce = std::cos(eta), sw = std::sin(v), cw = std::cos(v);
+    const double a = shape.semi_axes_m.x(), b = shape.semi_axes_m.y(), c = shape.semi_axes_m.z();
+    t.p_B_m << a * ce * cw, b * ce * sw, c * se;
+    t.dp_duv << -a * se * cw, -a * ce * sw,  //
+        -b * se * sw, b * ce * cw,           //
+        c * ce, 0.0;
+    const Eigen::Vector3d N(ce * cw / a, ce * sw / b, se / c);
+    Eigen::Matrix<double, 3, 2> dN;
+    dN << -se * cw / a, -ce * sw / a,  //
+        -se * sw / b, ce * cw / b,     //
+        ce / c, 0.0;
+    const double inv = 1.0 / N.norm();
+    t.n_B = N * inv;
+    t.dn_duv = inv * (dN - t.n_B * (t.n_B.transpose() * dN));
+    return t;
+  }
+  const SurfacePoint sp = surface_point(shape, u, v);
+  t.p_B_m = sp.p_B_m;
+  t.n_B = sp.n_B;
+  t.dp_duv = sp.dp_duv;
+  t.dn_duv = sp.dn_duv;
+  return t;
+}
+
 bool track_closest_point(const Superquadric& shape, const Eigen::Vector3d& q, Eigen::Vector2d uv, ClosestPoint& out) {
   const double scale = shape.semi_axes_m.minCoeff();
   for (int it = 0; it < 6; ++it) {
-    const SurfacePoint sp = surface_point(shape, uv[0], uv[1]);
+    const TrackPoint sp = track_point(shape, uv[0], uv[1]);
     const Eigen::Vector3d r = q - sp.p_B_m;
     const double d = r.dot(sp.n_B);
     const Eigen::Matrix2d JtJ = sp.dp_duv.transpose() * sp.dp_duv;
@@ -32,7 +72,7 @@ bool track_closest_point(const Superquadric& shape, const Eigen::Vector3d& q, Ei
     if (!step.allFinite() || step.norm() > 0.5) return false;
     uv += step;
     if ((sp.dp_duv * step).norm() < 1e-12 * scale + 1e-15) {
-      const SurfacePoint s2 = surface_point(shape, uv[0], uv[1]);
+      const TrackPoint s2 = track_point(shape, uv[0], uv[1]);
       const Eigen::Vector3d r2 = q - s2.p_B_m;
       const double d2 = r2.dot(s2.n_B);
       // Accept only a true foot point: r parallel to the normal.
@@ -77,24 +117,14 @@ void refresh_hertz(const Superquadric& shape, const ContactPair& pair, const Eig
   cache.hertz_valid = true;
 }
 
-void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const ContactParams& params,
-                      const RigidBodyState& obj, const TipMotion& tip, const Eigen::Vector3d& u_B,
-                      double theta, ContactCache& cache, ContactEval& out) {
-  out = ContactEval{};
-  const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
-  const Eigen::Vector3d c_B = R0.transpose() * (tip.c_W_m - obj.p_W_m);
+namespace {
+
+// Everything after the closest point (shared by the superquadric and the Surface queries).
+void contact_response(const ContactPair& pair, const ContactParams& params, const RigidBodyState& obj,
+                      const Eigen::Matrix3d& R0, const TipMotion& tip, const Eigen::Vector3d& u_B, double theta,
+                      const ClosestPoint& cp, ContactCache& cache, ContactEval& out,
+                      const Superquadric* shape, const Surface* surface) {
   const double R = pair.tip_radius_m;
-  // Broad phase: the superquadric lies inside its box, so the distance to the box is a lower
-  // bound of the distance to the surface; beyond R the bodies are certainly apart.
-  const double box_gap = (c_B.cwiseAbs() - shape.semi_axes_m).cwiseMax(0.0).norm();
-  if (box_gap > R) {
-    out.delta_n_m = R - box_gap;  // an upper bound of the penetration (negative: a gap)
-    return;
-  }
-  ClosestPoint cp;
-  if (!(cache.uv_valid && track_closest_point(shape, c_B, cache.uv, cp))) cp = closest_point(shape, c_B);
-  cache.uv = cp.uv_rad;
-  cache.uv_valid = cp.converged;
   // A.3: the normal penetration is the centre translation that separates the bodies.
   const double delta = R - cp.signed_distance_m;
   out.delta_n_m = delta;
@@ -105,7 +135,10 @@ void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const 
   out.n_in_W = n_in;
   if (!(delta > 0.0)) return;
   out.active = true;
-  if (!cache.hertz_valid) refresh_hertz(shape, pair, cp.p_B_m, cache);
+  if (!cache.hertz_valid) {
+    if (shape) refresh_hertz(*shape, pair, cp.p_B_m, cache);
+    else refresh_hertz(*surface, pair, cp.p_B_m, cache);
+  }
 
   // Relative velocity of the tip's and the object's material points at p (A.3's integrand).
   const Eigen::Vector3d v_tip = tip.v_W_m_s + tip.w_W_rad_s.cross(out.p_W_m - tip.c_W_m);
@@ -170,8 +203,9 @@ void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const 
   if (mu > 0.0 && hs.P_N > 0.0) {
     const double ae = std::sqrt(hs.a_m * hs.b_m);
     const double k_tor = 16.0 / 3.0 * pair.G_tor_Pa * ae * ae * ae;
-    const double T_max = torsion_coefficient_m(cache.hertz, mu, hs.P_N) * fn;
-    const double T_cone = torsion_coefficient_m(cache.hertz, mu, hs.P_N) * hs.P_N;
+    const double tc = torsion_coefficient_m(cache.hertz, mu, hs.P_N);  // (3/8) mu a E(e), one elliptic integral
+    const double T_max = tc * fn;
+    const double T_cone = tc * hs.P_N;
     out.k_tor_Nm_per_rad = k_tor;
     out.T_max_Nm = T_cone;
     T_tip += -k_tor * (theta + params.relaxation_time_s * w_n);
@@ -191,6 +225,77 @@ void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const 
   out.T_tip_W_Nm = (out.p_W_m - tip.c_W_m).cross(out.f_tip_W_N) + T_tip * n_in;
   out.f_obj_W_N = -out.f_tip_W_N;
   out.T_obj_W_Nm = (out.p_W_m - obj.p_W_m).cross(out.f_obj_W_N) - T_tip * n_in;
+}
+
+}  // namespace
+
+void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const ContactParams& params,
+                      const RigidBodyState& obj, const TipMotion& tip, const Eigen::Vector3d& u_B,
+                      double theta, ContactCache& cache, ContactEval& out) {
+  out = ContactEval{};
+  const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
+  const Eigen::Vector3d c_B = R0.transpose() * (tip.c_W_m - obj.p_W_m);
+  const double R = pair.tip_radius_m;
+  // Broad phase: the superquadric lies inside its box, so the distance to the box is a lower
+  // bound of the distance to the surface; beyond R the bodies are certainly apart.
+  const double box_gap = (c_B.cwiseAbs() - shape.semi_axes_m).cwiseMax(0.0).norm();
+  if (box_gap > R) {
+    out.delta_n_m = R - box_gap;  // an upper bound of the penetration (negative: a gap)
+    return;
+  }
+  ClosestPoint cp;
+  if (!(cache.uv_valid && track_closest_point(shape, c_B, cache.uv, cp))) cp = closest_point(shape, c_B);
+  cache.uv = cp.uv_rad;
+  cache.uv_valid = cp.converged;
+  contact_response(pair, params, obj, R0, tip, u_B, theta, cp, cache, out, &shape, nullptr);
+}
+
+void evaluate_contact(const Surface& surface, const ContactPair& pair, const ContactParams& params,
+                      const RigidBodyState& obj, const TipMotion& tip, const Eigen::Vector3d& u_B,
+                      double theta, ContactCache& cache, ContactEval& out) {
+  if (const Superquadric* sq = surface.superquadric()) {
+    evaluate_contact(*sq, pair, params, obj, tip, u_B, theta, cache, out);
+    return;
+  }
+  out = ContactEval{};
+  const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
+  const Eigen::Vector3d c_B = R0.transpose() * (tip.c_W_m - obj.p_W_m);
+  const double R = pair.tip_radius_m;
+  // Broad phase: every surface point lies within extent_m of the object's origin.
+  const double sphere_gap = c_B.norm() - surface.extent_m();
+  if (sphere_gap > R) {
+    out.delta_n_m = R - sphere_gap;
+    return;
+  }
+  // The normal is the surface's own at the closest point: a composite part's exact normal (there
+  // parallel to c - p), a mesh's normal interpolated from its vertex fits (mesh_surface.hpp),
+  // O(h^2) from the smooth object's, continuous over the mesh, and the normal the planner used.
+  // (The facets' own direction c - p is off by O(h), ~0.1 rad on a 5120-triangle pepper: a third
+  // of a mu = 0.36 friction cone.) The penetration is the facets' distance, O(h^2) deep.
+  const ClosestPoint cp = surface.closest(c_B);
+  cache.uv_valid = false;
+  contact_response(pair, params, obj, R0, tip, u_B, theta, cp, cache, out, nullptr, &surface);
+}
+
+void refresh_hertz(const Surface& surface, const ContactPair& pair, const Eigen::Vector3d& p_B_m,
+                   ContactCache& cache) {
+  if (const Superquadric* sq = surface.superquadric()) {
+    refresh_hertz(*sq, pair, p_B_m, cache);
+    return;
+  }
+  const SurfacePoint sp = surface.point_at(p_B_m);
+  const double kt = 1.0 / pair.tip_radius_m;
+  // As for the superquadric (and the analysis core's make_surface_contact): concave principal
+  // curvatures are taken as flat.
+  const HertzGap gap = hertz_gap(std::max(sp.kappa1_per_m, 0.0), std::max(sp.kappa2_per_m, 0.0), kt, kt, 0.0);
+  cache.hertz = make_hertz(gap, pair.E_star_Pa);
+  cache.hertz_point_B = p_B_m;
+  cache.hertz_valid = true;
+}
+
+double bounding_radius_m(const Surface& surface) {
+  if (const Superquadric* sq = surface.superquadric()) return bounding_radius_m(*sq);
+  return surface.extent_m();
 }
 
 }  // namespace softgrasp

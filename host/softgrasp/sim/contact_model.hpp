@@ -1,6 +1,7 @@
 #pragma once
 // Fingertip-to-object contact of the dynamic simulator (proposal A.2-A.8, A.18): a hemispherical
-// compliant tip (sphere of radius R at centre c) against the superquadric object.
+// compliant tip (sphere of radius R at centre c) against the superquadric object, or against any
+// Surface (mesh, composite: the second evaluate_contact below; the laws are the same).
 //
 // Geometry: the closest surface point p of the tip centre (geometry/superquadric.hpp
 // closest_point, object frame), outward normal n, inward n_in = -n (the proposal's cp_n).
@@ -44,6 +45,7 @@
 #include "softgrasp/contact/hertz.hpp"
 #include "softgrasp/contact/material.hpp"
 #include "softgrasp/geometry/superquadric.hpp"
+#include "softgrasp/geometry/surface.hpp"
 #include "softgrasp/sim/rigid_body.hpp"
 
 namespace softgrasp {
@@ -122,6 +124,19 @@ void evaluate_contact(const Superquadric& shape, const ContactPair& pair, const 
 /// Recomputes the cached Hertz model at the object-frame surface point p_B.
 void refresh_hertz(const Superquadric& shape, const ContactPair& pair, const Eigen::Vector3d& p_B_m,
                    ContactCache& cache);
+
+/// The same on any Surface (geometry/surface.hpp: mesh, composite). A superquadric surface takes
+/// the superquadric path above (numerically the same). Otherwise: broad phase on the bounding
+/// sphere |c| <= extent_m + R; the closest point from Surface::closest (a mesh's AABB tree, a
+/// composite's parts); the normal along the separating direction c - p; curvatures for Hertz
+/// from Surface::point_at at the contact point (refreshed as for the superquadric).
+void evaluate_contact(const Surface& surface, const ContactPair& pair, const ContactParams& params,
+                      const RigidBodyState& obj, const TipMotion& tip, const Eigen::Vector3d& u_B,
+                      double theta_rad, ContactCache& cache, ContactEval& out);
+void refresh_hertz(const Surface& surface, const ContactPair& pair, const Eigen::Vector3d& p_B_m,
+                   ContactCache& cache);
+/// Radius of a sphere about the object's origin that contains the surface [m].
+double bounding_radius_m(const Surface& surface);
 
 /// Bounding-sphere radius of the superquadric: it lies inside its box [-a, a] x [-b, b] x [-c, c]
 /// (|x/a|, |y/b|, |z/c| <= 1 when F <= 1), so sqrt(a^2 + b^2 + c^2) [m]. The simulator skips the

@@ -1,5 +1,6 @@
 #include "softgrasp/sim/controller.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace softgrasp {
@@ -35,7 +36,17 @@ GripTerms grip_terms(const GripControllerParams& p, int i, const RigidBodyState&
     // estimate that is exact at the surface, cheap enough for every evaluation.
     const Eigen::Vector3d c_B = R0.transpose() * (f.tip_W_m - obj.p_W_m);
     const double r = c_B.norm();
-    const double gap = r > 0.0 ? r * (1.0 - std::pow(inside_outside(p.shape, c_B), -0.5 * p.shape.e1)) : -1.0;
+    double gap = -1.0;
+    if (p.surface) {
+      gap = p.surface->closest(c_B).signed_distance_m;  // no radial scaling law: the exact distance
+    } else if (r > 0.0) {
+      double scale_to_surface = 0.0;  // F^(-e1/2): the factor that brings c_B radially onto the surface
+      if (p.shape.e1 == 1.0 && p.shape.e2 == 1.0)
+        scale_to_surface = 1.0 / c_B.cwiseQuotient(p.shape.semi_axes_m).norm();  // ellipsoid: F = |c / abc|^2
+      else
+        scale_to_surface = std::pow(inside_outside(p.shape, c_B), -0.5 * p.shape.e1);
+      gap = r * (1.0 - scale_to_surface);
+    }
     x = p.engage_radius_m - (gap - R);
   }
   g.engage = smooth_step(x, p.engage_gain_per_m);  // A.19
@@ -65,14 +76,16 @@ void GripController::compute(const ControlInput& in, ControlOutput& out) {
     GripTerms g = grip_terms(p_, static_cast<int>(i), in.object, f);
     if (p_.latch_contact && !latched_[i] && g.engage >= 0.5) {
       const Eigen::Matrix3d R0 = in.object.q_WB.toRotationMatrix();
-      const ClosestPoint c = closest_point(p_.shape, R0.transpose() * (f.tip_W_m - in.object.p_W_m));
+      const Eigen::Vector3d c_B = R0.transpose() * (f.tip_W_m - in.object.p_W_m);
+      const ClosestPoint c = p_.surface ? p_.surface->closest(c_B) : closest_point(p_.shape, c_B);
       p_.r_B_m[i] = c.p_B_m;
       if (p_.latch_normal) p_.n_in_B[i] = -c.n_B;
       latched_[i] = true;
       g = grip_terms(p_, static_cast<int>(i), in.object, f);
     }
     const Eigen::Vector3d F = g.grasp_N + g.engage * g.pos_N;                   // A.13
-    out.tau[i] = f.J_W.topRows<3>().transpose() * F;                           // A.17
+    out.tau[i].resize(f.J_W.cols());
+    out.tau[i].noalias() = f.J_W.topRows<3>().transpose() * F;                 // A.17
     for (int j = 0; j < 3; ++j) {
       out.channels[7 * i + j] = g.grasp_N[j];
       out.channels[7 * i + 3 + j] = g.engage * g.pos_N[j];

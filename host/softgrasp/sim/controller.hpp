@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "softgrasp/geometry/superquadric.hpp"
+#include "softgrasp/geometry/surface.hpp"
 #include "softgrasp/sim/rigid_body.hpp"
 
 namespace softgrasp {
@@ -77,6 +78,9 @@ struct GripControllerParams {
   /// measured along the ray from the object's centre, exact at the surface).
   bool engage_on_surface = false;
   Superquadric shape;
+  /// Any other object surface (mesh, composite), used instead of `shape` when set: the gap is
+  /// then its signed distance (Surface::closest) and the latch its closest point.
+  std::shared_ptr<const Surface> surface;
   /// Contact latch: when a finger first engages (s >= 1/2), its nominal point r_i and normal
   /// are re-anchored at the surface point it touches (object frame), so that A.9 presses along
   /// the normal there and A.11 moves the object by the points actually held. Without it a tip

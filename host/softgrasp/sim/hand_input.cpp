@@ -54,7 +54,7 @@ Eigen::Matrix3d read_inertia(const JsonReader& r) {
 }
 
 JointModel read_joint(const JsonReader& r) {
-  r.expect_object({"name", "type", "origin", "axis", "limits", "damping", "mass_kg", "com_m", "inertia_kg_m2", "home"});
+  r.expect_object({"name", "type", "origin", "axis", "limits", "damping", "armature", "mass_kg", "com_m", "inertia_kg_m2", "home"});
   JointModel j;
   j.name = r.child("name").string();
   j.type = read_type(r.child("type"));
@@ -66,6 +66,7 @@ JointModel read_joint(const JsonReader& r) {
   j.q_min = l[0];
   j.q_max = l[1];
   j.damping = r.has("damping") ? r.child("damping").nonnegative() : 0.0;
+  j.armature = r.has("armature") ? r.child("armature").nonnegative() : 0.0;
   j.mass_kg = r.child("mass_kg").positive();
   j.com_m = r.has("com_m") ? Eigen::Vector3d(r.child("com_m").vector(3)) : Eigen::Vector3d::Zero();
   j.inertia_kg_m2 = read_inertia(r.child("inertia_kg_m2"));
@@ -182,6 +183,7 @@ nlohmann::json write_hand(const HandModel& hand) {
                             {"axis", vec_json(j.axis)},
                             {"limits", {j.q_min, j.q_max}},
                             {"damping", j.damping},
+                            {"armature", j.armature},
                             {"mass_kg", j.mass_kg},
                             {"com_m", vec_json(j.com_m)},
                             {"inertia_kg_m2", {I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2)}},

@@ -135,6 +135,8 @@ void validate(const HandModel& hand, const std::string& prefix) {
         throw InputError(jat + ".limits", "min " + num(j.q_min) + " > max " + num(j.q_max) + " (give [min, max])");
       if (!std::isfinite(j.damping) || j.damping < 0)
         throw InputError(jat + ".damping", "must be >= 0, got " + num(j.damping));
+      if (!std::isfinite(j.armature) || j.armature < 0)
+        throw InputError(jat + ".armature", "must be >= 0, got " + num(j.armature));
       check_link(j, jat);
       if (!std::isfinite(j.q_home) || j.q_home < j.q_min || j.q_home > j.q_max)
         throw InputError(jat + ".home", "home " + num(j.q_home) + " is outside the limits [" + num(j.q_min) + ", " +

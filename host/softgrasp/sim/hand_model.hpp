@@ -27,6 +27,10 @@ struct JointModel {
   double q_min = -1.0;  ///< lower limit [rad or m]
   double q_max = 1.0;   ///< upper limit [rad or m]
   double damping = 0.0; ///< viscous joint friction [N*m*s/rad or N*s/m]
+  /// Reflected actuator inertia (armature) [kg m^2 or kg]: a geared motor's rotor inertia times
+  /// the gear ratio squared, J_r N^2, felt at the joint as an extra diagonal term of M(q)
+  /// (Featherstone RBDA 9.5); 0 for an unactuated or direct joint.
+  double armature = 0.0;
   double mass_kg = 0.0; ///< mass of the child link [kg]
   Eigen::Vector3d com_m = Eigen::Vector3d::Zero();               ///< child COM in the child (joint) frame [m]
   Eigen::Matrix3d inertia_kg_m2 = Eigen::Matrix3d::Zero();      ///< child inertia about its COM, child frame [kg m^2]

@@ -42,16 +42,32 @@ void ray_contact(const Superquadric& shape, const Eigen::Vector3d& dir_B, Eigen:
   n_in = -surface_point_at(shape, p).n_B;
 }
 
+void ray_contact(const Surface& surface, const Eigen::Vector3d& dir_B, Eigen::Vector3d& p, Eigen::Vector3d& n_in) {
+  if (const Superquadric* sq = surface.superquadric()) {
+    ray_contact(*sq, dir_B, p, n_in);
+    return;
+  }
+  const Eigen::Vector3d d = dir_B.normalized();
+  double lo = 0.0, hi = 2.0 * surface.extent_m();  // inside at the origin, outside beyond the extent
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (surface.closest(mid * d).signed_distance_m < 0.0 ? lo : hi) = mid;
+  }
+  p = 0.5 * (lo + hi) * d;
+  n_in = -surface.point_at(p).n_B;
+}
+
 SimObject sim_object_of(const GraspObject& o, const std::string& path) {
-  if (o.surface)
-    throw InputError(path, "the simulator's contact model needs a superquadric object (preset or superquadric), not a mesh or composite surface");
   SimObject s;
   s.name = o.name;
   s.shape = o.shape;
+  s.surface = o.surface;  // mesh or composite (null: the superquadric `shape`)
   if (!o.mass_kg) throw InputError(path + ".mass_kg", "the simulator needs the object's mass (mass_kg or density_kg_m3)");
   if (!o.material) throw InputError(path + ".material", "the simulator needs the object's material ({E_Pa, nu} or {G_Pa, nu})");
   s.material = *o.material;
-  s.body = make_rigid_body(*o.mass_kg, inertia_kg_m2(o.shape, *o.mass_kg));
+  // About the object frame's origin, which the readers put at the solid's centroid (mesh,
+  // composite) or is the superquadric's centre: the rigid body's centre of mass.
+  s.body = make_rigid_body(*o.mass_kg, o.surface ? o.surface->inertia_kg_m2(*o.mass_kg) : inertia_kg_m2(o.shape, *o.mass_kg));
   return s;
 }
 
@@ -184,13 +200,16 @@ Scenario read_scenario(const nlohmann::json& doc, const std::string& base_dir) {
         if (ci.has("point_m") == ci.has("surface")) ci.fail("give exactly one of point_m (object frame) and surface [u, v]");
         if (ci.has("surface")) {
           const Eigen::VectorXd uv = ci.child("surface").vector(2);
+          if (so.surface)
+            ci.child("surface").fail("surface coordinates [eta, omega] need a superquadric object: give point_m");
           const SurfacePoint sp = surface_point(so.shape, uv[0], uv[1]);
           pts[i] = sp.p_B_m;
           nrm[i] = -sp.n_B;
         } else {
           const Eigen::Vector3d p = ci.child("point_m").vector(3);
           if (p.norm() == 0.0) ci.child("point_m").fail("the object's centre is not a surface point");
-          ray_contact(so.shape, p, pts[i], nrm[i]);  // projected radially onto the surface
+          if (so.surface) ray_contact(*so.surface, p, pts[i], nrm[i]);
+          else ray_contact(so.shape, p, pts[i], nrm[i]);  // projected radially onto the surface
         }
       }
       have_contacts = true;
@@ -203,10 +222,12 @@ Scenario read_scenario(const nlohmann::json& doc, const std::string& base_dir) {
       if (dir_W.norm() == 0.0)
         throw InputError("controller.contacts", "finger '" + sc.model.hand.fingers[i].name +
                                                     "' has its base at the target: give the nominal contacts");
-      ray_contact(so.shape, Rt.transpose() * dir_W, pts[i], nrm[i]);
+      if (so.surface) ray_contact(*so.surface, Rt.transpose() * dir_W, pts[i], nrm[i]);
+      else ray_contact(so.shape, Rt.transpose() * dir_W, pts[i], nrm[i]);
     }
   }
   gp.shape = so.shape;
+  gp.surface = so.surface;
   if (gp.latch_contact && !gp.engage_on_surface)
     throw InputError("controller.engage.latch", "the contact latch needs on: surface");
   gp.r_B_m = pts;

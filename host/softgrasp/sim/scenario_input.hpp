@@ -4,7 +4,7 @@
 //
 //   hand: {preset: proposal_llr_2f}        # or a hand description (hand_input.hpp), or {file: hand.yaml}
 //   fingertip: {radius_m: 0.0125, material: {G_Pa: 6e5, nu: 0.4}}   # optional: every tip (eval schema)
-//   object:                                # eval schema (preset or superquadric, material, mass_kg, mu)
+//   object:                                # eval schema (preset, superquadric, mesh or composite; material, mass_kg, mu)
 //     preset: proposal_ellipsoid
 //   initial:
 //     object: {position_m: [0, 0.2, 0.1], rpy_rad: [0, 0, 0], velocity_m_s: [0,0,0], angular_velocity_rad_s: [0,0,0]}
@@ -58,6 +58,12 @@ SimObject sim_object_of(const struct GraspObject& object, const std::string& fie
 
 /// Nominal contact on the ray from the centre along dir_B (object frame): point and inward normal.
 void ray_contact(const Superquadric& shape, const Eigen::Vector3d& dir_B, Eigen::Vector3d& p_B_m,
+                 Eigen::Vector3d& n_in_B);
+/// The same on any surface: a superquadric as above; otherwise the crossing of the ray from the
+/// object's origin (a mesh's or composite's centroid, inside a star-shaped solid) found by
+/// bisection on the sign of the signed distance over [0, 2 extent] (60 halvings: to round-off),
+/// the normal that of Surface::point_at there.
+void ray_contact(const Surface& surface, const Eigen::Vector3d& dir_B, Eigen::Vector3d& p_B_m,
                  Eigen::Vector3d& n_in_B);
 
 }  // namespace softgrasp

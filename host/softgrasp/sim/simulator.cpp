@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace softgrasp {
 
-SimModel make_sim_model(HandModel hand, SimObject object, ContactParams contact, const Eigen::Vector3d& g) {
+SimModel make_sim_model(HandModel hand, SimObject object, ContactParams contact, const Eigen::Vector3d& g,
+                        const JointLimitParams& joint_limits) {
   validate(hand);
   if (!g.allFinite()) throw std::invalid_argument("gravity must be finite");
   if (!(contact.mu >= 0.0) || !std::isfinite(contact.mu)) throw std::invalid_argument("friction coefficient mu must be >= 0");
@@ -18,11 +20,13 @@ SimModel make_sim_model(HandModel hand, SimObject object, ContactParams contact,
   m.object = std::move(object);
   m.contact = contact;
   m.g_W_m_s2 = g;
+  m.joint_limits = joint_limits;
   const int k = static_cast<int>(m.hand.fingers.size());
   int off = kRigidBodyStateSize;
   for (int i = 0; i < k; ++i) {
     const FingerModel& f = m.hand.fingers[i];
     m.pairs.push_back(make_contact_pair(m.object.material, f.tip.material, f.tip.radius_m));
+    m.limits.push_back(make_joint_limit_model(f, joint_limits));
     m.q_offset.push_back(off);
     off += f.dofs();
   }
@@ -148,8 +152,12 @@ void eval_rhs(const SimModel& m, SimData& d, double t, const Eigen::VectorXd& y,
     s.tip_w_W_rad_s = tw.tail<3>();
     const TipMotion tm{s.tip_W_m, s.tip_v_W_m_s, s.tip_w_W_rad_s};
     const Eigen::Vector3d u_B = y.segment<3>(m.c_offset[i]);
-    evaluate_contact(m.object.shape, m.pairs[i], m.contact, obj, tm, u_B, y[m.c_offset[i] + 4], d.caches[i],
-                     d.contacts[i]);
+    if (m.object.surface)
+      evaluate_contact(*m.object.surface, m.pairs[i], m.contact, obj, tm, u_B, y[m.c_offset[i] + 4], d.caches[i],
+                       d.contacts[i]);
+    else
+      evaluate_contact(m.object.shape, m.pairs[i], m.contact, obj, tm, u_B, y[m.c_offset[i] + 4], d.caches[i],
+                       d.contacts[i]);
     F += d.contacts[i].f_obj_W_N;  // A.16
     T += d.contacts[i].T_obj_W_Nm;
   }
@@ -158,6 +166,12 @@ void eval_rhs(const SimModel& m, SimData& d, double t, const Eigen::VectorXd& y,
   const double ls = d.load.scale(t);
   F += ls * d.load.force_W_N;
   T += ls * d.load.torque_W_Nm;
+  if (d.object_wrench) {
+    Eigen::Vector3d Fe = Eigen::Vector3d::Zero(), Te = Eigen::Vector3d::Zero();
+    d.object_wrench->compute(t, obj, Fe, Te);
+    F += Fe;
+    T += Te;
+  }
   for (size_t i = 0; i < k; ++i) {
     const FingerModel& f = m.hand.fingers[i];
     const ContactEval& c = d.contacts[i];
@@ -165,8 +179,11 @@ void eval_rhs(const SimModel& m, SimData& d, double t, const Eigen::VectorXd& y,
     w << c.f_tip_W_N, c.T_tip_W_Nm;
     const FingerSensing& s = d.ctl_in.fingers[i];
     if (d.ctl_out.tau[i].size() != f.dofs()) throw std::invalid_argument("controller torque vector has the wrong size for finger '" + f.name + "'");
-    d.tau_total[i] = d.ctl_out.tau[i] + s.J_W.transpose() * w;  // A.17
-    forward_dynamics(f, d.fingers[i], s.q, s.qd, d.tau_total[i], m.g_W_m_s2, d.qdd[i]);
+    d.tau_total[i].noalias() = s.J_W.transpose() * w;  // A.17 (no temporary: no heap per evaluation)
+    d.tau_total[i] += d.ctl_out.tau[i];
+    add_joint_limit_torques(f, m.limits[i], s.q, s.qd, d.tau_total[i]);
+    // The kinematics at s.q are in d.fingers[i] since tip_jacobian above.
+    forward_dynamics_at_kinematics(f, d.fingers[i], s.qd, d.tau_total[i], m.g_W_m_s2, d.qdd[i]);
   }
   if (!dy) return;
   dy->resize(y.size());
@@ -187,7 +204,11 @@ constexpr double kHertzRefresh_m = 1e-4;  // re-take the curvature when the cont
 class SimOde final : public OdeSystem {
  public:
   SimOde(const SimModel& m, SimData& d) : m_(m), d_(d) {}
-  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override { eval_rhs(m_, d_, t, y, &dy); }
+  void rhs(double t, const Eigen::VectorXd& y, Eigen::VectorXd& dy) override {
+    eval_rhs(m_, d_, t, y, &dy);
+    last_t_ = t;
+    last_y_ = y;
+  }
 
   // Projections after an accepted step (integrator.hpp): unit quaternion, the stick state onto
   // the tangent plane and inside the friction cone (the excess is slip), inactive contacts
@@ -199,7 +220,10 @@ class SimOde final : public OdeSystem {
       y.segment<4>(3) /= qn;
       changed = true;
     }
-    eval_rhs(m_, d_, t, y, nullptr);
+    // d_.contacts must be those at (t, y). Dormand-Prince's last stage was evaluated exactly
+    // there (FSAL) unless the quaternion was just renormalised or t was rounded onto t_end:
+    // evaluate again only then (and always after an RK4 step, whose last stage is elsewhere).
+    if (changed || !(t == last_t_ && y.size() == last_y_.size() && y == last_y_)) eval_rhs(m_, d_, t, y, nullptr);
     const RigidBodyState obj = unpack_rigid_body(y.data());
     const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
     for (size_t i = 0; i < m_.hand.fingers.size(); ++i) {
@@ -230,8 +254,12 @@ class SimOde final : public OdeSystem {
       if (un > u_max) {
         y[m_.c_offset[i] + 3] += un - u_max;
         ut *= u_max / un;
-      }
-      if ((ut - u).squaredNorm() > 1e-30) {
+        u = ut;
+        changed = true;
+      } else if (std::fabs(u.dot(n_B)) > 1e-3 * un + 1e-12) {
+        // Keep u tangential. Its normal part never enters the forces (contact_model.cpp uses
+        // u - (u.n) n), so the round-off-sized part the turning normal leaves each step is left
+        // alone: removing it would change y, and the next step would lose FSAL's free stage.
         u = ut;
         changed = true;
       }
@@ -245,7 +273,8 @@ class SimOde final : public OdeSystem {
       if (c.slipping && !d_.diag.slipping[i]) ++d_.diag.slip_events;
       d_.diag.slipping[i] = c.slipping;
       if ((c.p_B_m - d_.caches[i].hertz_point_B).norm() > kHertzRefresh_m) {
-        refresh_hertz(m_.object.shape, m_.pairs[i], c.p_B_m, d_.caches[i]);
+        if (m_.object.surface) refresh_hertz(*m_.object.surface, m_.pairs[i], c.p_B_m, d_.caches[i]);
+        else refresh_hertz(m_.object.shape, m_.pairs[i], c.p_B_m, d_.caches[i]);
         changed = true;
       }
     }
@@ -255,6 +284,8 @@ class SimOde final : public OdeSystem {
  private:
   const SimModel& m_;
   SimData& d_;
+  double last_t_ = std::numeric_limits<double>::quiet_NaN();  ///< where d_ was last evaluated
+  Eigen::VectorXd last_y_;
 };
 
 }  // namespace
@@ -286,7 +317,8 @@ double total_energy(const SimModel& m, SimData& d) {
   for (size_t i = 0; i < m.hand.fingers.size(); ++i) {
     const FingerModel& f = m.hand.fingers[i];
     const Eigen::VectorXd q = finger_q(m, d, static_cast<int>(i)), qd = finger_qd(m, d, static_cast<int>(i));
-    E += kinetic_energy(f, d.fingers[i], q, qd) + potential_energy(f, d.fingers[i], q, m.g_W_m_s2);
+    E += kinetic_energy(f, d.fingers[i], q, qd) + potential_energy(f, d.fingers[i], q, m.g_W_m_s2) +
+         joint_limit_energy(f, m.limits[i], q);
     if (d.contacts[i].active) E += d.contacts[i].elastic_energy_J;
   }
   return E;

@@ -1,6 +1,7 @@
 #pragma once
 // The dynamic grasp simulator (proposal appendix A): a hand of k serial-chain fingers
-// (hand_model.hpp, chain_dynamics.hpp) holding a compliant superquadric object, a free rigid body
+// (hand_model.hpp, chain_dynamics.hpp) holding a compliant object (a superquadric, or any
+// Surface: mesh, composite), a free rigid body
 // (rigid_body.hpp), through stateful fingertip contacts (contact_model.hpp), driven by a
 // replaceable controller (controller.hpp), integrated by integrator.hpp.
 //
@@ -8,7 +9,8 @@
 //   object   (i = 0): m dv/dt = sum_i f_obj,i + F_ext + m g,  I dw/dt + w x I w = sum_i T_obj,i + T_ext
 //            (A.16: the contact reactions, zero without contact)
 //   finger i:        M_i(q) qdd + C_i qd + G_i + fric(qd) = tau_grip,i + J_i^T (f_tip,i, T_tip,i)
-//            (A.17: controller torques plus the reaction on the tip; M, C, G from CRBA/RNEA)
+//            (A.17: controller torques plus the reaction on the tip; M, C, G from CRBA/RNEA;
+//            plus the joint-limit springs of joint_limits.hpp beyond each joint's limits)
 // plus, per contact, the stick state u_i (A.3's tangential integral) and its accumulated slip.
 //
 // Pinocchio-style split: SimModel is const; SimData holds the state, the workspaces, the
@@ -31,13 +33,18 @@
 #include "softgrasp/sim/controller.hpp"
 #include "softgrasp/sim/hand_model.hpp"
 #include "softgrasp/sim/integrator.hpp"
+#include "softgrasp/sim/joint_limits.hpp"
 #include "softgrasp/sim/rigid_body.hpp"
+#include "softgrasp/geometry/surface.hpp"
 
 namespace softgrasp {
 
 struct SimObject {
   std::string name = "object";
   Superquadric shape;
+  /// Any other surface (mesh, composite: geometry/surface.hpp), used instead of `shape` when
+  /// set; the contact model then asks it for closest points and curvatures.
+  std::shared_ptr<const Surface> surface;
   RigidBodyModel body;
   ElasticMaterial material;
 };
@@ -47,7 +54,9 @@ struct SimModel {
   SimObject object;
   ContactParams contact;
   Eigen::Vector3d g_W_m_s2 = Eigen::Vector3d::Zero();  ///< gravity (Table A.1: 0)
+  JointLimitParams joint_limits;   ///< the limit springs (joint_limits.hpp)
   // Derived by make_sim_model:
+  std::vector<JointLimitModel> limits;  ///< per finger: limit stiffness and damping
   std::vector<ContactPair> pairs;  ///< one per finger (its tip against the object)
   std::vector<int> q_offset, qd_offset, c_offset;
   int n_state = 0;
@@ -55,7 +64,8 @@ struct SimModel {
 
 /// Validates (hand, materials) and derives the contact pairs and the state layout. Throws
 /// std::invalid_argument / InputError naming what is wrong.
-SimModel make_sim_model(HandModel hand, SimObject object, ContactParams contact, const Eigen::Vector3d& g_W_m_s2);
+SimModel make_sim_model(HandModel hand, SimObject object, ContactParams contact, const Eigen::Vector3d& g_W_m_s2,
+                        const JointLimitParams& joint_limits = {});
 
 /// An external wrench on the object (force at its COM, torque), world frame, ramped linearly
 /// from 0 at t_start_s to full at t_start_s + ramp_s (the hold test's loads).
@@ -65,6 +75,17 @@ struct ExternalLoad {
   double t_start_s = 0;
   double ramp_s = 0;
   double scale(double t_s) const;
+};
+
+/// A state-dependent wrench on the object (world frame, force at its COM, torque about it),
+/// added to the contact reactions and the ExternalLoad at every right-hand-side evaluation:
+/// the supports of a test rig (a fixture spring-damper holding the object until the grasp
+/// takes it, a load profile that is no single ramp). Must be smooth in (t, state) within a
+/// step for the error-controlled integrator; null when there is none.
+class ObjectWrench {
+ public:
+  virtual ~ObjectWrench() = default;
+  virtual void compute(double t_s, const RigidBodyState& object, Eigen::Vector3d& F_W_N, Eigen::Vector3d& T_W_Nm) = 0;
 };
 
 struct SimDiagnostics {
@@ -83,6 +104,7 @@ struct SimData {
   Eigen::VectorXd y;
   std::shared_ptr<Controller> controller;
   ExternalLoad load;
+  std::shared_ptr<ObjectWrench> object_wrench;  ///< optional (see ObjectWrench)
   IntegratorSettings settings;
   IntegratorWorkspace ws;
   IntegratorStats stats;

@@ -1,6 +1,7 @@
 // Tests for `softgrasp sim` (host/apps/softgrasp/cmd_sim.cpp): the proposal's scenario end to
 // end (CSV columns, the object at rest until contact, then driven toward the target), the hold
-// test's exit codes and JSON, and bad files exiting 2 with the field named.
+// test's exit codes and JSON, bad files exiting 2 with the field named, and mesh and composite
+// objects planned, hold-tested and simulated.
 #include "host/cli_run.hpp"
 
 #include <sys/wait.h>
@@ -157,12 +158,77 @@ static void hold_test_exit_codes_and_json(void**) {
   assert_true(r.err.find("format") != std::string::npos);
 }
 
+// Mesh and composite objects (issue 4's gap: the simulator used to take superquadrics only).
+static void mesh_and_composite_plans_hold_test(void**) {
+  const std::string mesh = std::string(SOFTGRASP_EXAMPLES) + "/objects/pepper_lobed.ply";
+  // The meshed pepper (examples/plan_pepper_mesh.yaml with fewer loads and one start, to stay
+  // quick): plan it, then hold-test the plan.
+  const std::string yaml = write_file("pepper_mesh.yaml",
+                                      "object:\n  preset: sweet_pepper\n  mesh: {file: " + mesh + ", units: mm}\n"
+                                      "fingertip: {preset: dragon_skin_30}\nk: 3\nloads:\n  - {family: gravity, directions: 6}\n"
+                                      "constraints:\n  min_distance_m: 0.025\n"
+                                      "  exclusions: [{label: stem, axis: [0, 0, 1], half_angle_rad: 0.5}]\nstarts: 1\n");
+  // The plan goes to another directory than its input: it must still find the mesh.
+  Run r = run("plan " + yaml + " --out " + scratch() + "/pepper_mesh_plan.json");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "plan: exit %d: %s", r.code, r.err.c_str());
+  const nlohmann::json plan = nlohmann::json::parse(slurp(scratch() + "/pepper_mesh_plan.json"));
+  r = run("sim --hold " + scratch() + "/pepper_mesh_plan.json --json");
+  SG_ASSERT_TRUE_MSG(r.code == 0 || r.code == 1, "hold: exit %d: %s", r.code, r.err.c_str());
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  assert_true(j["format"] == "softgrasp-hold/1");
+  assert_int_equal(j["loads"].size(), 6);
+  for (const auto& l : j["loads"]) {
+    assert_true(l["held"].is_boolean());
+    assert_int_equal(l["contacts"].size(), 3);
+    for (const auto& c : l["contacts"]) assert_true(c["peak_normal_force_N"].get<double>() > 0.0);
+  }
+  // The settled grasp carries the planned forces: the servos are set for the planned force at
+  // the planned penetration; the facets' depth error (O(h^2), ~8 % of the 0.6 mm penetration
+  // on this 5120-triangle mesh) moves it by at most ~15 %.
+  for (size_t i = 0; i < 3; ++i) {
+    const double planned = plan["contacts"][i]["planned_normal_force_N"].get<double>();
+    const double settled = j["settled_normal_force_N"][i].get<double>();
+    SG_ASSERT_TRUE_MSG(std::fabs(settled / planned - 1.0) < 0.15, "contact %zu: settled %.4g N, planned %.4g N", i, settled,
+                       planned);
+  }
+  // The composite pepper (body + excluded peduncle) of examples/plan_pepper_composite.yaml,
+  // fewer loads and one start: every load held.
+  const std::string comp = write_file(
+      "pepper_comp.yaml",
+      "object:\n  preset: sweet_pepper\n  composite:\n"
+      "    - {name: body, superquadric: {semi_axes_m: [0.040, 0.040, 0.045], exponents: [0.8, 0.6]}}\n"
+      "    - {name: peduncle, superquadric: {semi_axes_m: [0.006, 0.006, 0.015], exponents: [0.3, 1.0]},\n"
+      "       position_m: [0, 0, 0.055], exclude: true}\n"
+      "fingertip: {preset: dragon_skin_30}\nk: 3\nloads:\n  - {family: gravity, directions: 6}\n"
+      "  - {family: pull, magnitude_N: 4, direction: [0, 0, 1], point_m: [0, 0, 0.065], label: stem-pull}\n"
+      "constraints:\n  min_distance_m: 0.025\nstarts: 1\n");
+  r = run("plan " + comp + " --out " + scratch() + "/pepper_comp_plan.json");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "plan: exit %d: %s", r.code, r.err.c_str());
+  r = run("sim --hold " + scratch() + "/pepper_comp_plan.json --json");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "hold: exit %d: %s %s", r.code, r.err.c_str(), r.out.c_str());
+  j = nlohmann::json::parse(r.out);
+  assert_true(j["all_held"].get<bool>());
+  // A scenario with the mesh object: the LLR fingers close on the meshed pepper.
+  const std::string scn = write_file("mesh_scenario.yaml",
+                                     "hand: {preset: proposal_llr_2f}\nobject:\n  preset: sweet_pepper\n"
+                                     "  mesh: {file: " + mesh + ", units: mm}\n"
+                                     "initial:\n  object: {position_m: [0.0, 0.05, 0.0]}\n"
+                                     "controller:\n  penetration_m: 0.3\n  engage: {gain_per_m: 2.0e3, radius_m: 1.0e-3, on: surface, latch: true,"
+                                     " latch_normal: false, latch_position: false, penetration_approach_m: 0.05}\n"
+                                     "duration_s: 1.0\n");
+  r = run("sim " + scn + " --out " + scratch() + "/mesh_scenario");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "sim: exit %d: %s", r.code, r.err.c_str());
+  assert_true(r.out.find("first at 0.") != std::string::npos);  // the tips touched the mesh within the second
+  assert_true(slurp(scratch() + "/mesh_scenario/timeseries.csv").rfind("t_s,object_x_m,object_y_m,object_z_m,", 0) == 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(proposal_scenario_end_to_end),
       cmocka_unit_test(fixed_step_option),
       cmocka_unit_test(bad_scenarios_exit_2_naming_the_field),
       cmocka_unit_test(hold_test_exit_codes_and_json),
+      cmocka_unit_test(mesh_and_composite_plans_hold_test),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

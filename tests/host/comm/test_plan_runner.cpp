@@ -141,6 +141,69 @@ static void force_targets_are_sent_when_asked(void** state) {
   assert_int_equal(rig.hand.mask, 0b011);  // two contacts: fingers 0 and 1
 }
 
+// RunOptions::object_rotation: the setpoints are the plan's points and push directions rotated
+// into the hand frame. A quarter turn about z maps (x, y, z) to (-y, x, z); a half turn about
+// x maps it to (x, -y, -z): checked component by component, not through a rotation matrix. With
+// RunOptions::fingertip_radius_m the point is the fingertip centre, r out along -n.
+static void the_object_rotation_turns_the_setpoints(void** state) {
+  (void)state;
+  const grasp_plan_t plan = apple_like_plan();
+  struct Case {
+    Eigen::Quaterniond q;
+    int perm[3];
+    double sign[3];
+  } cases[] = {
+      {Eigen::Quaterniond(std::sqrt(0.5), 0, 0, std::sqrt(0.5)), {1, 0, 2}, {-1, 1, 1}},
+      {Eigen::Quaterniond(0, 1, 0, 0), {0, 1, 2}, {1, -1, -1}},
+  };
+  for (const Case& k : cases) {
+    RunOptions o = Rig::fast();
+    o.object_rotation = k.q;
+    o.object_position_m = Eigen::Vector3d(0.005, -0.01, 0.09);
+    o.fingertip_radius_m = 0.0125;  // the point sent is the fingertip centre: 12.5 mm out along -n
+    Rig rig(plan, o);
+    for (int f = 0; f < 3; ++f) rig.hand.stiffness_N_per_m[f] = 3000.0;
+    assert_true(rig.run(10.0));
+    assert_int_equal(rig.runner->exit_code(), 0);
+    for (int f = 0; f < 3; ++f) {
+      const plan_contact_t& c = plan.contacts[static_cast<size_t>(f)];
+      for (int a = 0; a < 3; ++a) {
+        const double n = k.sign[a] * c.push_dir[k.perm[a]];
+        const double p = o.object_position_m[a] + k.sign[a] * c.point_m[k.perm[a]] - 0.0125 * n;
+        SG_ASSERT_NEAR(rig.hand.sp_pt[f].p_HC_m[a], p, 0.5e-4 + 1e-7);
+        SG_ASSERT_NEAR(rig.hand.sp_dir[f].n_H[a], n, 0.5 / 32767 + 1e-7);
+      }
+    }
+  }
+}
+
+// RunOptions::send_gains: the gains reach the hand as GAINS frames (1 N/m, 0.01 N s/m steps).
+static void gains_are_sent_when_asked(void** state) {
+  (void)state;
+  RunOptions o = Rig::fast();
+  o.send_gains = true;
+  o.kp_grasp_N_per_m = 350;
+  o.kd_grasp_Ns_per_m = 3.5;
+  o.kp_pos_N_per_m = 1200;
+  o.kd_pos_Ns_per_m = 8.25;
+  Rig rig(apple_like_plan(), o);
+  for (int f = 0; f < 3; ++f) rig.hand.stiffness_N_per_m[f] = 3000.0;
+  assert_true(rig.run(10.0));
+  assert_int_equal(rig.runner->exit_code(), 0);
+  int seen = 0;
+  for (const CanFrame& fr : rig.wire->from_bridge) {
+    sg_msg_gains_t g{};
+    const int f = sg_unpack_gains(&fr, &g);
+    if (f < 0) continue;
+    seen |= 1 << f;
+    SG_ASSERT_NEAR(g.kp_grasp_N_per_m, 350, 1e-4);
+    SG_ASSERT_NEAR(g.kd_grasp_Ns_per_m, 3.5, 1e-4);
+    SG_ASSERT_NEAR(g.kp_pos_N_per_m, 1200, 1e-4);
+    SG_ASSERT_NEAR(g.kd_pos_Ns_per_m, 8.25, 1e-4);
+  }
+  assert_int_equal(seen, 7);
+}
+
 static void a_fault_in_hold_fails_the_run_and_names_it(void** state) {
   (void)state;
   Rig rig(apple_like_plan());
@@ -241,6 +304,8 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(a_plan_is_executed_and_the_forces_are_those_of_the_contact),
       cmocka_unit_test(force_targets_are_sent_when_asked),
+      cmocka_unit_test(the_object_rotation_turns_the_setpoints),
+      cmocka_unit_test(gains_are_sent_when_asked),
       cmocka_unit_test(a_fault_in_hold_fails_the_run_and_names_it),
       cmocka_unit_test(no_contact_fails_the_run_and_releases),
       cmocka_unit_test(no_hand_fails_the_run),

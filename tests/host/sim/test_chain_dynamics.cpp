@@ -6,6 +6,7 @@
 
 #include "sg_test.hpp"
 
+#include "softgrasp/common/error.hpp"
 #include "softgrasp/sim/chain_dynamics.hpp"
 #include "softgrasp/sim/hand_presets.hpp"
 
@@ -436,6 +437,37 @@ static void damping_enters_forward_dynamics(void** /*state*/) {
   SG_ASSERT_NEAR(tau[0], 0.0, 1e-15);
 }
 
+static void armature_adds_to_the_diagonal_of_M(void** /*state*/) {
+  // A geared joint's reflected rotor inertia J_a adds to M(q)'s diagonal: a pendulum needs
+  // (Ic + m l^2 + J_a) qdd, accelerates as tau / (Ic + m l^2 + J_a) and stores (1/2) J_a qd^2
+  // more kinetic energy; gravity and the other joints' terms are unchanged.
+  const double m = 0.3, l = 0.25, Ic = 2e-3, Ja = 4.5e-3, g = 9.81;
+  FingerModel f = pendulum(m, l, Ic, 0.0);
+  f.joints[0].armature = Ja;
+  f.tip.material = make_elastic_from_shear(6e5, 0.4);
+  validate(HandModel{"h", {f}});
+  FingerData d = make_finger_data(f);
+  const double q = 0.7, qd = 1.3, qdd = -0.8;
+  VectorXd tau;
+  rnea(f, d, VectorXd::Constant(1, q), VectorXd::Constant(1, qd), VectorXd::Constant(1, qdd), kG, tau);
+  SG_ASSERT_NEAR(tau[0], m * g * l * std::sin(q) + (Ic + m * l * l + Ja) * qdd, 1e-12);
+  mass_matrix(f, d, VectorXd::Constant(1, q));
+  SG_ASSERT_NEAR(d.M(0, 0), Ic + m * l * l + Ja, 1e-14);
+  VectorXd a;
+  forward_dynamics(f, d, VectorXd::Constant(1, q), VectorXd::Zero(1), VectorXd::Constant(1, 0.02), Vector3d::Zero(), a);
+  SG_ASSERT_NEAR(a[0], 0.02 / (Ic + m * l * l + Ja), 1e-12);
+  SG_ASSERT_NEAR(kinetic_energy(f, d, VectorXd::Constant(1, q), VectorXd::Constant(1, qd)),
+                 0.5 * (Ic + m * l * l + Ja) * qd * qd, 1e-14);
+  f.joints[0].armature = -1e-3;
+  bool threw = false;
+  try {
+    validate(HandModel{"h", {f}});
+  } catch (const InputError& e) {
+    threw = std::string(e.what()).find("armature") != std::string::npos;
+  }
+  assert_true(threw);
+}
+
 static void prismatic_under_gravity_needs_m_g(void** /*state*/) {
   // A vertical slider of mass m: tau = m (qdd + g); a horizontal one needs none at rest.
   FingerModel f;
@@ -516,6 +548,7 @@ int main() {
       cmocka_unit_test(free_motion_conserves_energy),
       cmocka_unit_test(pendulum_torque_and_period_by_hand),
       cmocka_unit_test(damping_enters_forward_dynamics),
+      cmocka_unit_test(armature_adds_to_the_diagonal_of_M),
       cmocka_unit_test(prismatic_under_gravity_needs_m_g),
       cmocka_unit_test(potential_energy_by_hand),
       cmocka_unit_test(wrong_sizes_are_rejected_naming_the_finger),

@@ -2,6 +2,9 @@
 // tangential stiffness (A.7), the Coulomb bound (A.2), Kelvin-Voigt damping (A.4), A.18.
 #include "sg_test.hpp"
 
+#include "softgrasp/geometry/composite_surface.hpp"
+#include "softgrasp/mesh/mesh_surface.hpp"
+#include "softgrasp/mesh/test_shapes.hpp"
 #include "softgrasp/sim/contact_model.hpp"
 
 using namespace softgrasp;
@@ -119,6 +122,106 @@ static void two_rigid_bodies_are_rejected(void**) {
   assert_true(threw);
 }
 
+// The Surface path (mesh, composite) against the superquadric path and the closed form.
+static void superquadric_surface_is_the_superquadric_path(void**) {
+  // Through the Surface interface a superquadric takes the same code: identical numbers.
+  Fixture f;
+  const SuperquadricSurface surf(f.sphere);
+  for (double d : {1e-4, 2e-3}) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(0.2, -0.1, 1.0).normalized();
+    TipMotion tip{(R1 + R2 - d) * dir, Eigen::Vector3d(0.003, 0, -0.01), Eigen::Vector3d::Zero()};
+    ContactCache c1, c2;
+    ContactEval a, b;
+    evaluate_contact(f.sphere, f.pair, f.params, f.obj, tip, Eigen::Vector3d(1e-6, 0, 0), 0.0, c1, a);
+    evaluate_contact(surf, f.pair, f.params, f.obj, tip, Eigen::Vector3d(1e-6, 0, 0), 0.0, c2, b);
+    assert_true(a.active && b.active);
+    SG_ASSERT_NEAR(a.fn_N, b.fn_N, 0);
+    SG_ASSERT_NEAR((a.f_obj_W_N - b.f_obj_W_N).norm(), 0.0, 0);
+    SG_ASSERT_NEAR((a.T_obj_W_Nm - b.T_obj_W_Nm).norm(), 0.0, 0);
+  }
+}
+
+static void composite_sphere_matches_hertz(void**) {
+  // A one-part composite takes the general Surface path (closest point and curvature of the
+  // part, no surface coordinates): the normal force is still the circular Hertz force, the
+  // direction the sphere's radius, here off-axis and with the object moved and turned.
+  Fixture f;
+  const CompositeSurface comp({CompositePart{"ball", f.sphere, Eigen::Vector3d::Zero(), false}});
+  RigidBodyState obj;
+  obj.p_W_m = Eigen::Vector3d(0.1, -0.2, 0.05);
+  obj.q_WB = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()));
+  const Eigen::Vector3d dir = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  for (double d : {1e-5, 5e-4, 2e-3}) {
+    TipMotion tip{obj.p_W_m + (R1 + R2 - d) * dir, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    ContactCache cache;
+    ContactEval c;
+    evaluate_contact(comp, f.pair, f.params, obj, tip, Eigen::Vector3d::Zero(), 0.0, cache, c);
+    assert_true(c.active);
+    SG_ASSERT_REL(c.delta_n_m, d, 1e-7);
+    SG_ASSERT_REL(c.fn_N, f.hertz(d), 1e-6);
+    SG_ASSERT_NEAR((c.f_obj_W_N + f.hertz(d) * dir).norm(), 0.0, 1e-6 * f.hertz(d));
+  }
+  // Apart: no force (broad phase on the bounding sphere, then the exact gap).
+  ContactCache cache;
+  ContactEval c;
+  evaluate_contact(comp, f.pair, f.params, obj, TipMotion{obj.p_W_m + (R1 + R2 + 1e-4) * dir, {}, {}},
+                   Eigen::Vector3d::Zero(), 0.0, cache, c);
+  assert_false(c.active);
+  SG_ASSERT_NEAR(c.delta_n_m, -1e-4, 1e-9);
+}
+
+static void mesh_sphere_matches_the_superquadric_sphere(void**) {
+  // The 50 mm sphere as an icosphere mesh (subdivision 5, 20480 triangles) against the same
+  // sphere as a superquadric. Two errors, both O(h^2) in the edge length h:
+  //  - depth: the facets are chords; along the radius through a point in a face the mesh lies
+  //    inside the sphere by at most s = max over faces of R1 - dist(centre, face plane) (the
+  //    sagitta, ~ h^2 / (6 R1)), and by nothing at a vertex;
+  //  - curvature: the vertex quadric fits are within 2e-3 of 1/R1 at this subdivision
+  //    (tests/host/mesh/test_mesh_curvature.cpp); interpolated inside a face, within that too.
+  // P = 4/3 E* sqrt(R_e) delta^(3/2), 1/R_e = kappa + 1/R2: dP/P <= 1.5 s/delta +
+  // 0.5 (R_e/R1) eps_k (R_e/R1 = R2/(R1+R2)).
+  Fixture f;
+  const MeshSurface mesh(superquadric_mesh(f.sphere, 5), MeshSource{"icosphere", "m"});
+  double sag = 0;
+  const TriangleMesh& tm = mesh.mesh();
+  for (const auto& t : tm.triangles) {
+    const Eigen::Vector3d &a = tm.vertices_m[t[0]], &b = tm.vertices_m[t[1]], &c = tm.vertices_m[t[2]];
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    sag = std::max(sag, R1 - std::fabs(n.dot(a - mesh.centre_m())));
+  }
+  assert_true(sag > 0 && sag < 2e-5);  // ~ h^2 / (6 R1) for h ~ 1.8 mm
+  const double eps_k = 2e-3, d = 2e-3;
+  const double bound = 1.5 * sag / d + 0.5 * R2 / (R1 + R2) * eps_k;
+  // Directions: a vertex (the +z axis point: exact depth) and the centroids of three faces
+  // (deepest chords), then one arbitrary direction.
+  std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitZ()};
+  for (int i : {0, 777, 5001}) {
+    const auto& t = tm.triangles[static_cast<size_t>(i)];
+    dirs.push_back(((tm.vertices_m[t[0]] + tm.vertices_m[t[1]] + tm.vertices_m[t[2]]) / 3.0 - mesh.centre_m()).normalized());
+  }
+  dirs.push_back(Eigen::Vector3d(0.2, 0.9, -0.4).normalized());
+  for (size_t k = 0; k < dirs.size(); ++k) {
+    // Tip centre along the direction from the mesh's centroid (= the sphere's centre to ~1e-18).
+    TipMotion tip{mesh.centre_m() + (R1 + R2 - d) * dirs[k], Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    ContactCache cm, cs;
+    ContactEval m, sq;
+    evaluate_contact(mesh, f.pair, f.params, f.obj, tip, Eigen::Vector3d::Zero(), 0.0, cm, m);
+    evaluate_contact(f.sphere, f.pair, f.params, f.obj, tip, Eigen::Vector3d::Zero(), 0.0, cs, sq);
+    assert_true(m.active && sq.active);
+    SG_ASSERT_REL(sq.fn_N, f.hertz(d), 1e-6);
+    SG_ASSERT_TRUE_MSG(std::fabs(m.fn_N / sq.fn_N - 1.0) <= bound, "direction %zu: mesh %.6g N vs %.6g N, rel %.3g > bound %.3g",
+                       k, m.fn_N, sq.fn_N, std::fabs(m.fn_N / sq.fn_N - 1.0), bound);
+    // Depth never deeper than the sphere's, at most the sagitta shallower.
+    assert_true(m.delta_n_m <= d + 1e-12 && m.delta_n_m >= d - sag - 1e-12);
+    if (k == 0) SG_ASSERT_NEAR(m.delta_n_m, d, 1e-12);  // at a vertex the mesh is on the sphere
+    // Direction: the interpolated vertex normal, O(h^2) from the sphere's normal at the same
+    // point (vertex normals within 1e-4 at this h, test_mesh_curvature; interpolation inside a
+    // face adds the same order). The contact point is the foot on the face plane, not on the
+    // query ray, so compare with the sphere's normal there, p / |p|.
+    SG_ASSERT_NEAR((m.n_in_W + m.p_W_m.normalized()).norm(), 0.0, 2e-4);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(normal_force_is_hertz),
@@ -127,6 +230,9 @@ int main(void) {
       cmocka_unit_test(damping_is_kelvin_voigt_on_the_tangent_stiffness),
       cmocka_unit_test(torsion_is_a18),
       cmocka_unit_test(two_rigid_bodies_are_rejected),
+      cmocka_unit_test(superquadric_surface_is_the_superquadric_path),
+      cmocka_unit_test(composite_sphere_matches_hertz),
+      cmocka_unit_test(mesh_sphere_matches_the_superquadric_sphere),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

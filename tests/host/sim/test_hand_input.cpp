@@ -78,7 +78,7 @@ hand:
   fingers:
     - tip: {radius_m: 0.01, material: rigid}
     - {}
-    - joints: [{}, {damping: 0.1, limits: [-0.4, 1.5]}]
+    - joints: [{}, {damping: 0.1, limits: [-0.4, 1.5], armature: 6.5e-4}]
 )");
   const HandModel p = hand_preset("three_finger_3j");
   assert_string_equal(h.name.c_str(), "mine");
@@ -87,6 +87,9 @@ hand:
   assert_true(h.fingers[0].tip.material.rigid());
   SG_ASSERT_NEAR((h.fingers[0].tip.center_m - p.fingers[0].tip.center_m).norm(), 0, 0);  // untouched sibling field
   SG_ASSERT_NEAR(h.fingers[2].joints[1].damping, 0.1, 0);
+  SG_ASSERT_NEAR(h.fingers[2].joints[1].armature, 6.5e-4, 0);  // a geared servo's reflected rotor
+  SG_ASSERT_NEAR(h.fingers[2].joints[0].armature, 0.0, 0);      // default: none
+  SG_ASSERT_NEAR(read_hand(write_hand(h)).fingers[2].joints[1].armature, 6.5e-4, 0);
   SG_ASSERT_NEAR(h.fingers[2].joints[1].q_min, -0.4, 0);
   SG_ASSERT_NEAR(h.fingers[2].joints[1].q_max, 1.5, 0);
   SG_ASSERT_NEAR(h.fingers[2].joints[1].mass_kg, p.fingers[2].joints[1].mass_kg, 0);

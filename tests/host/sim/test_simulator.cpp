@@ -105,6 +105,43 @@ static void free_fall(void**) {
   assert_false(d.diag.active[0]);
 }
 
+// A state-dependent wrench on the object (ObjectWrench): a linear spring k to the origin and
+// a constant torque about z. Gravity off: x(t) = x0 cos(omega t), omega = sqrt(k / m); the spin
+// grows as T t / I_zz.
+struct SpringAndTorque final : ObjectWrench {
+  double k = 0, T = 0;
+  void compute(double, const RigidBodyState& s, Eigen::Vector3d& F, Eigen::Vector3d& Tq) override {
+    F = -k * s.p_W_m;
+    Tq = Eigen::Vector3d(0, 0, T);
+  }
+};
+
+static void object_wrench_enters_the_object_dynamics(void**) {
+  HandModel h;
+  h.name = "far";
+  h.fingers.push_back(cartesian_tip(Eigen::Vector3d(5, 5, 5), 0.05, kTipMat));
+  SimObject o;
+  o.shape = make_superquadric({0.04, 0.04, 0.04}, 1, 1);
+  o.material = ElasticMaterial{2e6, 0.35};
+  o.body = make_rigid_body(0.2, inertia_kg_m2(o.shape, 0.2));
+  const SimModel m = make_sim_model(h, o, ContactParams{}, Eigen::Vector3d::Zero());
+  SimData d = make_sim_data(m, std::make_shared<ZeroController>());
+  auto w = std::make_shared<SpringAndTorque>();
+  w->k = 50.0;
+  w->T = 1e-3;
+  d.object_wrench = w;
+  RigidBodyState s0;
+  s0.p_W_m = Eigen::Vector3d(0.01, 0, 0);
+  set_state(m, d, s0, {Eigen::Vector3d::Zero()}, {Eigen::Vector3d::Zero()});
+  const double omega = std::sqrt(50.0 / 0.2), Izz = o.body.inertia_B_kg_m2(2, 2);
+  for (double t : {0.05, 0.13, 0.3}) {
+    assert_true(advance_to(m, d, t) == IntegrateStatus::kOk);
+    const RigidBodyState s = object_state(m, d);
+    SG_ASSERT_NEAR(s.p_W_m.x(), 0.01 * std::cos(omega * t), 1e-8);
+    SG_ASSERT_NEAR(s.w_W_rad_s.z(), 1e-3 * t / Izz, 1e-6);
+  }
+}
+
 static void sphere_rests_on_a_plane_at_the_hertz_penetration(void**) {
   const double m_tip = 0.1;
   Rig r = incline_rig(Eigen::Vector3d(0, 0, -kG), 0.5, m_tip, 5e-3);
@@ -209,6 +246,7 @@ static void step_api_matches_advance_to(void**) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(free_fall),
+      cmocka_unit_test(object_wrench_enters_the_object_dynamics),
       cmocka_unit_test(sphere_rests_on_a_plane_at_the_hertz_penetration),
       cmocka_unit_test(frictionless_elastic_bounce_conserves_energy),
       cmocka_unit_test(incline_sticks_below_atan_mu_and_slides_above),

@@ -71,6 +71,21 @@ typedef struct sg_can_frame {
 #define SG_ID_TLM_FORCE 0x198u  /* + finger */
 #define SG_ID_TLM_TORQUE 0x1A0u /* + finger */
 
+/* Acceptance filters of the hand's CAN controller: a frame reaches the hand when
+ * (id & mask) == (filter id & mask) for one of them. Sensors 0x000-0x07F (every F/T base and
+ * opcode) and host frames 0x100-0x17F; the hand's own 0x180-0x1FF and everything else is
+ * filtered in hardware. port_stm32f4.c programs these into bxCAN banks 0 and 1 (32-bit mask
+ * mode); the QEMU relay (host/softgrasp/hil/can_serial_relay.cpp) applies the same set so only
+ * these frames use the emulated USART. */
+#define SG_CAN_FILTER_SENSORS_ID 0x000u
+#define SG_CAN_FILTER_SENSORS_MASK 0x780u
+#define SG_CAN_FILTER_HOST_ID 0x100u
+#define SG_CAN_FILTER_HOST_MASK 0x780u
+static inline bool sg_can_hand_accepts(uint16_t id) {
+  return (id & SG_CAN_FILTER_SENSORS_MASK) == (SG_CAN_FILTER_SENSORS_ID & SG_CAN_FILTER_SENSORS_MASK) ||
+         (id & SG_CAN_FILTER_HOST_MASK) == (SG_CAN_FILTER_HOST_ID & SG_CAN_FILTER_HOST_MASK);
+}
+
 #define SG_DLC_COMMAND 8u
 #define SG_DLC_HOST_HB 2u
 #define SG_DLC_TLM_CFG 4u

@@ -1,0 +1,359 @@
+// softgrasp-hil [--target posix|qemu] [--scenario NAME[,NAME..]|all] [--plan PLAN.json] [--out DIR]
+//               [--loads N] [--fault-loads N] [--seed N] [--no-plots] [--no-timing-asserts]
+//               [--no-realtime] [--penetration-target] [--object-height M] [--timeout S]
+//               [--summary] [--bench]
+// Hardware-in-the-loop: the plan executed by the real firmware (POSIX process or ARM image in
+// QEMU) on the simulated plant, through the CAN hub, the bridge and LCM (host/softgrasp/hil/).
+// Creates a private network namespace (LCM udpm never leaves it), re-executes itself inside,
+// runs each scenario, deletes the namespace (also on failure or SIGINT/SIGTERM). Without --plan it
+// plans the apple (examples/apple_plan.yaml) with the softgrasp CLI. Writes DIR/hil_report.json,
+// DIR/hil_report.txt and per scenario DIR/NAME/ (LCM log, candump log, CSV, PNG plots).
+// Last line: `hil: N passed, M failed`. Exit 0 when every scenario passed, 1 when one failed,
+// 2 for bad arguments or a bad plan file, 3 when the chain could not be set up (not root...).
+#include <poll.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "softgrasp/can/can_bus.hpp"
+#include "softgrasp/can/sim_bus.hpp"
+#include "softgrasp/common/error.hpp"
+#include "softgrasp/hil/chain.hpp"
+#include "softgrasp/hil/process.hpp"
+#include "softgrasp/hil/report.hpp"
+#include "softgrasp_fw/hand_protocol.h"
+
+using namespace softgrasp;
+using namespace softgrasp::hil;
+
+namespace {
+
+std::string self_exe() {
+  char b[4096];
+  const ssize_t n = readlink("/proc/self/exe", b, sizeof b - 1);
+  return n > 0 ? std::string(b, static_cast<size_t>(n)) : "softgrasp-hil";
+}
+
+std::string dir_of(const std::string& p) {
+  const size_t s = p.rfind('/');
+  return s == std::string::npos ? "." : p.substr(0, s);
+}
+
+std::string absolute(const std::string& p) {
+  if (!p.empty() && p[0] == '/') return p;
+  char b[4096];
+  return std::string(getcwd(b, sizeof b) ? b : ".") + "/" + p;
+}
+
+void mkdir_p(const std::string& d) {
+  std::error_code ec;  // a failure shows when the first file in it cannot be written
+  std::filesystem::create_directories(d, ec);
+}
+
+void out(const std::string& s) {
+  std::fputs(s.c_str(), stdout);
+  std::fflush(stdout);
+}
+
+// The direct hub round trip (bench baseline): node A -> hub -> node B on a fresh sim bus, in
+// this process, median and p99 [us] of n frames.
+bool hub_baseline(const std::string& bin_dir, double& median_us, double& p99_us) {
+  char tmpl[] = "/tmp/sg-hilb-XXXXXX";
+  const char* d = mkdtemp(tmpl);
+  if (!d) return false;
+  const std::string dir = d;
+  Process hub;
+  bool ok = false;
+  try {
+    hub.start({bin_dir + "/softgrasp-canhub", "bench", "--dir", dir}, dir + "/hub.out", dir + "/hub.err", "softgrasp-canhub");
+    struct stat sb{};
+    for (int i = 0; i < 300 && stat((dir + "/bench.hub").c_str(), &sb) != 0; ++i) usleep(10000);
+    auto a = open_can_bus("sim:" + dir + "/bench");
+    auto b = open_can_bus("sim:" + dir + "/bench");
+    CanFrame f{};
+    f.id = 0x123;
+    f.dlc = 8;
+    b->receive(f, 50);  // announces B
+    usleep(50000);
+    std::vector<double> t;
+    for (int i = 0; i < 400; ++i) {
+      f.data[0] = static_cast<uint8_t>(i);
+      const int64_t t0 = now_us();
+      a->send(f, 100);
+      CanFrame g{};
+      if (b->receive(g, 200) == CanStatus::kOk) t.push_back(static_cast<double>(now_us() - t0));
+      usleep(500);
+    }
+    std::sort(t.begin(), t.end());
+    if (t.size() > 100) {
+      median_us = t[t.size() / 2];
+      p99_us = t[static_cast<size_t>(std::ceil(0.99 * static_cast<double>(t.size()))) - 1];
+      ok = true;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "softgrasp-hil: bench baseline: %s\n", e.what());
+  }
+  hub.stop(SIGTERM, 2.0);
+  run_bounded({"/bin/rm", "-rf", dir}, 10);
+  return ok;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"softgrasp-hil: hardware-in-the-loop runs of a grasp plan (firmware + simulated plant)"};
+  std::string target = "posix", scenario = "all", plan_path, out_dir = "build/hil", netns_dir, lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  int loads = 0, fault_loads = 2, retries = 1;
+  uint64_t seed = 1;
+  bool no_plots = false, no_timing = false, summary = false, bench = false, no_realtime = false, penetration = false;
+  double timeout_s = 120, object_z_m = 0.14;
+  app.add_option("--target", target, "firmware under test: posix (default) or qemu");
+  app.add_option("--scenario", scenario, "scenario(s), comma-separated, or all (default): " + scenario_names());
+  app.add_option("--plan", plan_path, "plan file (softgrasp plan --out); default: plan examples/apple_plan.yaml");
+  app.add_option("--out", out_dir, "output directory (default build/hil)");
+  app.add_option("--loads", loads, "loads of the set applied in nominal, the most demanding first (default 0: all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--fault-loads", fault_loads, "loads applied in the fault scenarios (default 2)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", seed, "seed of the hub's faults and the plant's noise (default 1)");
+  app.add_option("--timeout", timeout_s, "overall timeout per scenario [s] (default 120)")->check(CLI::Range(5.0, 3600.0));
+  app.add_option("--object-height", object_z_m, "height of the contacts' centroid above the palm [m] (default 0.14: nearly straight fingers reach the apple's equator)")->check(CLI::Range(0.02, 0.2));
+  double force_scale = 2.0, force_limit_ratio = 0.8;
+  app.add_option("--force-limit-ratio", force_limit_ratio, "hand force limit = the plan's damage limit x this (default 0.8)")->check(CLI::Range(0.1, 1.0));
+  app.add_option("--force-scale", force_scale, "commanded normal force = the plan's x this (default 2)")->check(CLI::Range(0.1, 10.0));
+  std::vector<double> gains{200, 12, 2000, 10};
+  app.add_option("--gains", gains, "finger gains KP_GRASP,KD_GRASP,KP_POS,KD_POS [N/m, N s/m] (default 200,12,2000,10)")
+      ->delimiter(',')->expected(4)->check(CLI::Range(0.0, 65535.0));
+  app.add_option("--retries", retries,
+                 "re-runs of a scenario that failed through a desktop-scheduler fault (LOOP_OVERRUN, SERVO_TIMEOUT, "
+                 "an unexpected FT_SILENT, a process that did not start); every attempt is reported (default 1)")
+      ->check(CLI::Range(0, 5));
+  app.add_flag("--no-plots", no_plots, "no PNG plots");
+  app.add_flag("--penetration-target", penetration, "command the plan's penetration setpoints (default: its planned normal forces)");
+  app.add_flag("--no-realtime", no_realtime, "run the chain's processes at normal priority (default: SCHED_FIFO 20 on the POSIX target)");
+  app.add_flag("--no-timing-asserts", no_timing, "report latency, jitter and failsafe times without asserting them");
+  app.add_flag("--summary", summary, "print a short summary per scenario instead of the full table");
+  app.add_flag("--bench", bench, "print the latency p99, loop jitter and bus load against the direct hub round trip");
+  app.add_option("--in-netns", netns_dir, "(internal) run inside the namespace")->group("");
+  app.add_option("--lcm-url", lcm_url, "(internal) LCM URL inside the namespace")->group("");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const std::string bin_dir = dir_of(self_exe());
+  const std::string build_dir = dir_of(bin_dir);
+  if (target != "posix" && target != "qemu") {
+    std::fprintf(stderr, "softgrasp-hil: --target: expected posix or qemu, got '%s'\n", target.c_str());
+    return 2;
+  }
+  std::vector<const ScenarioSpec*> chosen;
+  {
+    std::stringstream ss(scenario);
+    std::string n;
+    while (std::getline(ss, n, ',')) {
+      if (n == "all") {
+        for (const ScenarioSpec& s : all_scenarios()) chosen.push_back(&s);
+        continue;
+      }
+      const ScenarioSpec* s = find_scenario(n);
+      if (!s) {
+        std::fprintf(stderr, "softgrasp-hil: --scenario: unknown scenario '%s' (known: %s, all)\n", n.c_str(), scenario_names().c_str());
+        return 2;
+      }
+      chosen.push_back(s);
+    }
+    if (bench && scenario == "all") chosen = {find_scenario("nominal")};
+    if (chosen.empty()) {
+      std::fprintf(stderr, "softgrasp-hil: --scenario: no scenario named\n");
+      return 2;
+    }
+  }
+  out_dir = absolute(out_dir);
+  install_interrupt_handlers();
+
+  if (netns_dir.empty()) {
+    // ---- outside: the plan, the namespace, the inner run
+    mkdir_p(out_dir);
+    if (plan_path.empty()) {
+      plan_path = out_dir + "/apple_plan.json";
+      out("softgrasp-hil: planning the apple (examples/apple_plan.yaml)\n");
+      std::string o;
+      const std::string src = SOFTGRASP_SOURCE_DIR;
+      const int rc = run_bounded({bin_dir + "/softgrasp", "plan", src + "/examples/apple_plan.yaml", "--out", plan_path}, 600, &o);
+      if (rc != 0) {
+        std::fprintf(stderr, "softgrasp-hil: softgrasp plan failed (exit %d): %s\n", rc, o.c_str());
+        return 3;
+      }
+    }
+    plan_path = absolute(plan_path);
+    HilPlan hp;
+    try {
+      hp = load_hil_plan(plan_path, object_z_m);  // a bad plan: exit 2 before anything starts
+    } catch (const InputError& e) {
+      std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "softgrasp-hil: %s: %s\n", plan_path.c_str(), e.what());
+      return 2;
+    }
+    std::unique_ptr<NetNamespace> ns;
+    try {
+      if (geteuid() == 0) remove_stale_namespaces("sg-hil-");
+      ns = std::make_unique<NetNamespace>("sg-hil-" + std::to_string(getpid()));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
+      return 3;
+    }
+    std::vector<std::string> args = {"/usr/sbin/ip", "netns", "exec", ns->name(), self_exe(), "--in-netns", out_dir};
+    if (access(args[0].c_str(), X_OK) != 0) args[0] = "/sbin/ip";
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "--plan" || a == "--out") {
+        ++i;
+        continue;
+      }
+      if (a.rfind("--plan=", 0) == 0 || a.rfind("--out=", 0) == 0) continue;
+      args.push_back(a);
+    }
+    args.push_back("--plan");
+    args.push_back(plan_path);
+    args.push_back("--out");
+    args.push_back(out_dir);
+    Process inner;
+    int rc = 3;
+    try {
+      inner.start(args, "", "", "softgrasp-hil (in " + ns->name() + ")");
+      bool forwarded = false;
+      int64_t kill_at = -1;
+      while (inner.alive()) {
+        if (interrupt_requested() && !forwarded) {
+          forwarded = true;
+          inner.signal(SIGINT);
+          kill_at = now_us() + 30000000;
+        }
+        if (kill_at > 0 && now_us() > kill_at) inner.stop(SIGKILL, 1.0);
+        usleep(20000);
+      }
+      rc = inner.status();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
+    }
+    inner.stop(SIGKILL, 1.0);
+    ns.reset();  // ip netns del
+    if (interrupt_requested()) return 128 + interrupt_signal();
+    return rc;
+  }
+
+  // ---- inside the namespace
+  HilPlan hp;
+  try {
+    hp = load_hil_plan(plan_path, object_z_m);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
+    return 2;
+  }
+  ChainConfig cfg;
+  cfg.bin_dir = bin_dir;
+  cfg.build_dir = build_dir;
+  cfg.target = target;
+  cfg.out_dir = out_dir;
+  cfg.lcm_url = lcm_url;
+  cfg.loads_nominal = bench && loads == 0 ? 4 : loads;
+  cfg.loads_fault = fault_loads;
+  cfg.seed = seed;
+  cfg.plots = !no_plots;
+  cfg.scenario_timeout_s = timeout_s;
+  cfg.realtime_priority = no_realtime ? 0 : 20;
+  cfg.force_target = !penetration;
+  cfg.gains = gains;
+  cfg.force_scale = force_scale;
+  cfg.force_limit_ratio = force_limit_ratio;
+  cfg.judge.timing_asserts = !no_timing && target == "posix";
+  cfg.print = [](const std::string& s) { out("  " + s + "\n"); };
+  {
+    char b[512];
+    const Eigen::Quaterniond& q = hp.placement.R_HO;
+    std::snprintf(b, sizeof b,
+                  "softgrasp-hil: target %s, plan %s (%d contacts, %zu loads); object at (%.4f, %.4f, %.4f) m, quat (%.4f, %.4f, %.4f, %.4f);"
+                  " contact -> finger",
+                  target.c_str(), plan_path.c_str(), hp.plan.num_contacts, hp.loads.size(), hp.placement.p_HO_m.x(), hp.placement.p_HO_m.y(),
+                  hp.placement.p_HO_m.z(), q.w(), q.x(), q.y(), q.z());
+    std::string s = b;
+    for (size_t i = 0; i < hp.placement.finger_of_contact.size(); ++i)
+      s += " " + std::to_string(i) + "->" + std::to_string(hp.placement.finger_of_contact[i]);
+    out(s + "\n");
+  }
+  std::vector<ScenarioResult> results;
+  bool interrupted = false;
+  for (const ScenarioSpec* s : chosen) {
+    out("scenario " + s->name + ": " + s->fault + "; expected: " + s->expected + "\n");
+    try {
+      // A POSIX process on a shared desktop kernel is no RTOS: a tick that comes late (the
+      // firmware's LOOP_OVERRUN), a servo reply the plant sent a few ms late (SERVO_TIMEOUT), a
+      // sensor answer lost that way (FT_SILENT, when the scenario does not cause it) or a process
+      // that did not start in time say nothing about the chain's logic. Such a failure is run
+      // again (--retries); the verdict is the last attempt's, and the earlier ones are printed.
+      for (int attempt = 0;; ++attempt) {
+        ScenarioResult r = run_scenario(*s, hp, cfg);
+        uint32_t timing_bits = SG_FAULT_LOOP_OVERRUN | SG_FAULT_SERVO_TIMEOUT;
+        if (s->name != "ft_silent" && s->name != "can_drop_10pct") timing_bits |= SG_FAULT_FT_SILENT;
+        const bool timing_failure = !r.verdict.passed && (!r.error.empty() || (r.obs.faults_seen & timing_bits) != 0);
+        if (r.verdict.passed || !timing_failure || attempt >= retries) {
+          if (attempt > 0) r.verdict.outcome += " [attempt " + std::to_string(attempt + 1) + "]";
+          results.push_back(std::move(r));
+          break;
+        }
+        out("scenario " + s->name + ": attempt " + std::to_string(attempt + 1) + " failed through a timing fault (" +
+            r.verdict.outcome + "): run again\n");
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
+      interrupted = true;
+      break;
+    }
+    const ScenarioResult& r = results.back();
+    out("scenario " + s->name + ": " + (r.verdict.passed ? "PASS" : "FAIL") + " (" + r.verdict.outcome + ")\n");
+  }
+  const std::string table = hil_report_table(results);
+  try {
+    write_text_atomically(out_dir + "/hil_report.json", hil_report_json(results, hp, target).dump(2) + "\n");
+    write_text_atomically(out_dir + "/hil_report.txt", table);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
+  }
+  int failed = 0;
+  for (const ScenarioResult& r : results) failed += r.verdict.passed ? 0 : 1;
+  out("\n");
+  if (bench && !results.empty()) {
+    double med = 0, p99 = 0;
+    const bool base = hub_baseline(bin_dir, med, p99);
+    const Timing& t = results.front().obs.timing;
+    char b[512];
+    std::snprintf(b, sizeof b,
+                  "bench_hil (%s): setpoint-to-servo latency median %.0f us, p99 %.0f us (goal < 3000 us); loop period median %.0f us,"
+                  " jitter p99-p1 %.0f us, max %.0f us; CAN bus load mean %.1f %%, max %.1f %% (goal < 50 %%)\n",
+                  target.c_str(), t.latency_median_us, t.latency_p99_us, t.loop_period_median_us, t.loop_jitter_us, t.loop_max_us, t.bus_load_mean_pct,
+                  t.bus_load_max_pct);
+    out(b);
+    if (base) {
+      std::snprintf(b, sizeof b, "bench_hil baseline: direct hub frame node-to-node median %.0f us, p99 %.0f us; latency p99 / hub p99 = %.1f\n\n", med, p99,
+                    p99 > 0 ? t.latency_p99_us / p99 : NAN);
+      out(b);
+    }
+  }
+  // The last line is always `hil: N passed, M failed`.
+  if (summary) {
+    for (const ScenarioResult& r : results) out(hil_summary(r) + "  plots: " + r.dir + "/{forces,object,timeline}.png\n");
+    out("hil: " + std::to_string(static_cast<int>(results.size()) - failed) + " passed, " + std::to_string(failed) + " failed\n");
+  } else {
+    out(table);
+  }
+  if (interrupted || interrupt_requested()) return 128 + (interrupt_signal() ? interrupt_signal() : SIGINT);
+  return failed == 0 && !results.empty() ? 0 : 1;
+}

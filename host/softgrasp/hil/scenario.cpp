@@ -1,0 +1,258 @@
+#include "softgrasp/hil/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "softgrasp/comm/hand_text.hpp"
+extern "C" {
+#include "softgrasp_fw/hand.h"
+#include "softgrasp_fw/hand_protocol.h"
+#include "softgrasp_fw/supervisor.h"
+}
+
+namespace softgrasp::hil {
+namespace {
+
+std::string fmt(const char* f, double a) {
+  char b[200];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
+}
+std::string fmt2(const char* f, double a, double b2) {
+  char b[200];
+  std::snprintf(b, sizeof b, f, a, b2);
+  return b;
+}
+
+// The first transition into `mode` at or after t_s (nullptr when none).
+const StatusEvent* first_into(const Observation& o, int mode, double t_s = -1e9) {
+  for (const StatusEvent& e : o.transitions)
+    if (e.mode == mode && e.prev_mode != mode && e.t_s >= t_s) return &e;
+  return nullptr;
+}
+
+struct Checks {
+  std::vector<Check> v;
+  void add(const std::string& what, bool ok, const std::string& detail = "") { v.push_back({what, ok, detail}); }
+};
+
+void common_checks(const Observation& o, Checks& c) {
+  // The damage limit: the true peak Hertz pressure of every contact (the plant's ground truth).
+  bool within = o.damage_pressure_Pa > 0 && o.have_plant;
+  std::string d;
+  for (int f = 0; f < o.k; ++f) {
+    within = within && o.peak_pressure_Pa[f] <= o.damage_pressure_Pa;
+    d += std::string(f ? ", " : "") + "finger " + std::to_string(f) + fmt(" %.3g", o.peak_pressure_Pa[f]) + fmt(" / %.3g Pa", o.damage_pressure_Pa);
+  }
+  if (!(o.damage_pressure_Pa > 0)) d = "no damage limit known (plant report missing)";
+  if (!o.have_plant) d = "no plant_state_t heard: no ground truth";
+  c.add("no contact over the damage limit", within, d);
+  c.add("the hand ends in IDLE", o.final_mode == SG_MODE_IDLE, std::string("last mode ") + (o.final_mode >= 0 ? comm::mode_name(o.final_mode) : "never heard"));
+  c.add("every load_test_event_t is in the LCM log", o.log_read && o.events_logged == o.events_published && o.events_published > 0,
+        o.log_read ? std::to_string(o.events_logged) + " of " + std::to_string(o.events_published) : "the log could not be read");
+  c.add("the hand's transitions are in the LCM log", o.log_read && o.transitions_logged >= static_cast<int>(o.transitions.size()),
+        std::to_string(o.transitions_logged) + " logged, " + std::to_string(o.transitions.size()) + " heard live");
+}
+
+void fault_in_log(const Observation& o, uint32_t bits, Checks& c) {
+  c.add("the fault is in the LCM log (hand_status_t)", (o.log_faults & bits) == bits, "logged faults " + comm::fault_names(o.log_faults));
+}
+
+// Faults that explain a RELEASE of the given kind, and none else of the RELEASE class.
+bool only_release_faults(uint32_t seen, uint32_t allowed) { return ((seen & SG_FAULTS_RELEASE) & ~allowed) == 0; }
+
+void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
+  c.add("the fault was injected in HOLD", o.fault_t_s >= 0, o.fault_t_s >= 0 ? fmt("at %.3f s", o.fault_t_s) : "never (the hand did not reach HOLD)");
+  const StatusEvent* r = nullptr;
+  for (const StatusEvent& e : o.transitions)
+    if (e.mode == SG_MODE_RELEASE && e.reason == SG_REASON_FAULT && (e.faults & bit)) {
+      r = &e;
+      break;
+    }
+  c.add(std::string("RELEASE for ") + comm::fault_names(bit), r != nullptr,
+        r ? fmt("at %.3f s", r->t_s) + ", faults " + comm::fault_names(r->faults) + ", fingers " + std::to_string(r->fault_fingers)
+          : "no RELEASE with that fault bit (faults seen: " + comm::fault_names(o.faults_seen) + ")");
+  if (r && finger >= 0)
+    c.add("the fault names finger " + std::to_string(finger), (r->fault_fingers >> finger) & 1, "fault fingers " + std::to_string(r->fault_fingers));
+  if (r) c.add("after the fault was injected", o.fault_t_s >= 0 && r->t_s >= o.fault_t_s, fmt2("injected %.3f s, released %.3f s", o.fault_t_s, r->t_s));
+  c.add("no other RELEASE-class fault", only_release_faults(o.faults_seen, bit), "faults seen " + comm::fault_names(o.faults_seen));
+  if (r) c.add("then IDLE after the release", first_into(o, SG_MODE_IDLE, r->t_s) != nullptr);
+  fault_in_log(o, bit, c);
+}
+
+}  // namespace
+
+const std::vector<ScenarioSpec>& all_scenarios() {
+  static const std::vector<ScenarioSpec> s = {
+      {"nominal", ScenarioKind::kNominal, "none", "every load held, no fault, the run completes, forces as planned"},
+      {"ft_silent", ScenarioKind::kFtSilent, "finger 1's F/T sensor goes silent during the hold",
+       "RELEASE with FT_SILENT for finger 1, then IDLE"},
+      {"can_drop_10pct", ScenarioKind::kCanDrop, "10 % of CAN frames dropped from the start of the hold",
+       "held without fault, or RELEASE for FT_SILENT only; then IDLE"},
+      {"bridge_killed", ScenarioKind::kBridgeKilled, "softgrasp-bridge killed during the hold, restarted after 0.6 s",
+       "HOLD kept with SETPOINT_STALE + HOST_HB_LOST, then a clean release through the new bridge"},
+      {"setpoints_stop", ScenarioKind::kSetpointsStop, "the host stops publishing during GRASP",
+       "HOLD 100 ms after the last COMMAND, RELEASE 1 s after it, then IDLE"},
+      {"servo_overload", ScenarioKind::kServoOverload, "servo ID 5 (finger 1) reports overload during the hold",
+       "RELEASE with SERVO_ERROR for finger 1, then IDLE"},
+      {"push_beyond", ScenarioKind::kPushBeyond, "a push into finger 0 of 0.35 x its force limit (ramped 0.15 s, held 0.3 s), beyond the load set",
+       "no contact over the damage limit; force limiting acts (FORCE_LIMIT or the force held near the limit)"},
+  };
+  return s;
+}
+
+const ScenarioSpec* find_scenario(const std::string& name) {
+  for (const ScenarioSpec& s : all_scenarios())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+std::string scenario_names() {
+  std::string n;
+  for (const ScenarioSpec& s : all_scenarios()) n += (n.empty() ? "" : ", ") + s.name;
+  return n;
+}
+
+bool load_held(double displacement_m, double rotation_rad, const bool contact_active[3], int k, const JudgeOptions& opt) {
+  bool all = true;
+  for (int f = 0; f < k; ++f) all = all && contact_active[f];
+  return all && displacement_m <= opt.held_displacement_m && rotation_rad <= opt.held_rotation_rad;
+}
+
+double expected_silences_per_s(double p, double sample_hz, int misses) {
+  const double q = 1.0 - std::pow(1.0 - p, 3);
+  return sample_hz * (1.0 - q) * std::pow(q, misses);
+}
+
+Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions& opt) {
+  Checks c;
+  Verdict v;
+  common_checks(o, c);
+  const StatusEvent* release = first_into(o, SG_MODE_RELEASE);
+  switch (spec.kind) {
+    case ScenarioKind::kNominal: {
+      c.add("the run completes (approach, grasp, hold, release)", o.run_exit == 0, o.run_message);
+      c.add("no fault bit", o.faults_seen == 0, comm::fault_names(o.faults_seen));
+      int held = 0;
+      for (const LoadStep& l : o.loads) held += l.held ? 1 : 0;
+      c.add("every load of the set held", !o.loads.empty() && held == static_cast<int>(o.loads.size()),
+            std::to_string(held) + " of " + std::to_string(o.loads.size()) + fmt(", max displacement %.2f mm", o.max_displacement_m * 1e3) +
+                fmt(", max rotation %.3f rad", o.max_rotation_rad));
+      if (o.have_hold_means) {
+        double worst = 0, worst_true = 0;
+        for (int f = 0; f < o.k; ++f) {
+          const double want = o.commanded_fn_N[f] > 0 ? o.commanded_fn_N[f] : o.planned_fn_N[f];
+          if (!(want > 0)) continue;
+          worst = std::max(worst, std::fabs(o.hold_fn_meas_N[f] - want) / want);
+          worst_true = std::max(worst_true, std::fabs(o.hold_fn_true_N[f] - want) / want);
+        }
+        c.add("measured normal forces near the commanded ones in the unloaded hold", worst <= opt.force_tol,
+              fmt("worst |measured - commanded| / commanded %.0f %%", 100 * worst) + fmt(" (true %.0f %%)", 100 * worst_true) +
+                  fmt(", tolerance %.0f %%", 100 * opt.force_tol));
+      } else {
+        c.add("measured normal forces near the plan in the unloaded hold", false, "no samples in the unloaded hold");
+      }
+      // The latency, jitter and bus-load goals are benchmark figures (softgrasp-hil --bench,
+      // make bench), not verdicts: that they were measured is.
+      c.add("the plant measured latency, loop timing and bus load", o.timing.have_latency && o.timing.have_loop && o.timing.have_bus,
+            fmt2("latency p99 %.0f us, loop jitter %.0f us", o.timing.latency_p99_us, o.timing.loop_jitter_us));
+      v.outcome = o.run_exit == 0 ? std::to_string(held) + "/" + std::to_string(o.loads.size()) + " loads held, released" : "run failed: " + o.run_message;
+      break;
+    }
+    case ScenarioKind::kFtSilent:
+      released_for(o, SG_FAULT_FT_SILENT, kFtSilentFinger, c);
+      v.outcome = release ? "released for " + comm::fault_names(release->faults) : "never released";
+      break;
+    case ScenarioKind::kServoOverload:
+      released_for(o, SG_FAULT_SERVO_ERROR, kOverloadFinger, c);
+      v.outcome = release ? "released for " + comm::fault_names(release->faults) : "never released";
+      break;
+    case ScenarioKind::kCanDrop: {
+      const bool clean_hold = o.faults_seen == 0 && o.run_exit == 0;
+      const StatusEvent* r = nullptr;
+      for (const StatusEvent& e : o.transitions)
+        if (e.mode == SG_MODE_RELEASE && e.reason == SG_REASON_FAULT) {
+          r = &e;
+          break;
+        }
+      const bool silent_release = r && (r->faults & SG_FAULT_FT_SILENT) && only_release_faults(o.faults_seen, SG_FAULT_FT_SILENT);
+      if (silent_release) fault_in_log(o, SG_FAULT_FT_SILENT, c);
+      c.add("held without fault, or RELEASE for FT_SILENT only", clean_hold || silent_release,
+            clean_hold ? "held through the load set" : "faults seen " + comm::fault_names(o.faults_seen) + (r ? fmt(", released at %.3f s", r->t_s) : ", no fault release"));
+      c.add("no force-limit or servo fault", (o.faults_seen & (SG_FAULT_FORCE_LIMIT | SG_FAULT_SERVO_ERROR | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM)) == 0,
+            comm::fault_names(o.faults_seen));
+      const double n = static_cast<double>(o.hub_received);
+      const double ratio = n > 0 ? static_cast<double>(o.hub_dropped) / n : 0;
+      const double sigma = n > 0 ? std::sqrt(kCanDropP * (1 - kCanDropP) / n) : 1;
+      c.add("the hub dropped 10 % of the frames", n >= 100 && std::fabs(ratio - kCanDropP) <= 4 * sigma,
+            std::to_string(o.hub_dropped) + " of " + std::to_string(o.hub_received) + fmt(" = %.2f %%", 100 * ratio) + fmt(" (4 sigma %.2f %%)", 400 * sigma));
+      v.outcome = clean_hold ? "held through 10 % loss" : r ? "released for " + comm::fault_names(r->faults) + fmt(" (expected %.1f silences/s)", 3 * expected_silences_per_s(kCanDropP)) : "no release";
+      break;
+    }
+    case ScenarioKind::kBridgeKilled: {
+      c.add("the bridge was killed and restarted", o.fault_t_s >= 0 && o.have_after_restart, o.have_after_restart ? "" : "no status through a restarted bridge");
+      c.add("the hand kept HOLD while the bridge was down", o.mode_after_restart == SG_MODE_HOLD,
+            std::string("mode after restart ") + (o.mode_after_restart >= 0 ? comm::mode_name(o.mode_after_restart) : "-"));
+      const uint32_t want = SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST;
+      c.add("SETPOINT_STALE and HOST_HB_LOST raised (the host-link failsafes), nothing else", o.faults_after_restart == want,
+            comm::fault_names(o.faults_after_restart));
+      c.add("no RELEASE-class fault", (o.faults_seen & SG_FAULTS_RELEASE) == 0, comm::fault_names(o.faults_seen));
+      c.add("the grasp held while the bridge was down", o.contacts_kept_while_down);
+      fault_in_log(o, want, c);
+      const StatusEvent* r = o.fault_t_s >= 0 ? first_into(o, SG_MODE_RELEASE, o.fault_t_s) : nullptr;
+      c.add("released through the restarted bridge (host request), then IDLE",
+            r && r->reason == SG_REASON_HOST_REQUEST && first_into(o, SG_MODE_IDLE, r->t_s),
+            r ? std::string("RELEASE reason ") + comm::reason_name(r->reason) : "no RELEASE after the restart");
+      v.outcome = o.mode_after_restart == SG_MODE_HOLD ? "HOLD kept through the outage, then released" : "hand not in HOLD after the outage";
+      break;
+    }
+    case ScenarioKind::kSetpointsStop: {
+      const StatusEvent* h = first_into(o, SG_MODE_HOLD);
+      c.add("HOLD for SETPOINT_STALE", h && h->reason == SG_REASON_SETPOINT_STALE && h->prev_mode == SG_MODE_GRASP,
+            h ? std::string("reason ") + comm::reason_name(h->reason) + ", from " + comm::mode_name(h->prev_mode) : "never in HOLD");
+      const StatusEvent* r = h ? first_into(o, SG_MODE_RELEASE, h->t_s) : nullptr;
+      c.add("then RELEASE for the second stale bound", r && r->reason == SG_REASON_STALE_RELEASE,
+            r ? std::string("reason ") + comm::reason_name(r->reason) : "no RELEASE after HOLD");
+      if (r) c.add("then IDLE", first_into(o, SG_MODE_IDLE, r->t_s) != nullptr);
+      c.add("no RELEASE-class fault", (o.faults_seen & SG_FAULTS_RELEASE) == 0, comm::fault_names(o.faults_seen));
+      fault_in_log(o, SG_FAULT_SETPOINT_STALE, c);
+      c.add("the failsafe times were measured on the bus", o.stale_hold_after_ms >= 0 && o.stale_release_after_ms >= 0,
+            fmt2("HOLD %.1f ms, RELEASE %.1f ms after the last COMMAND", o.stale_hold_after_ms, o.stale_release_after_ms));
+      if (opt.timing_asserts) {
+        // The firmware counts whole ticks of 1 ms (> 100 ms: from 101 ms); the frames reach the
+        // hub within a tick; a desktop scheduler adds a little: 30 ms of slack.
+        c.add("HOLD 100 ms after the last COMMAND", o.stale_hold_after_ms >= 100 && o.stale_hold_after_ms <= 130, fmt("%.1f ms", o.stale_hold_after_ms));
+        c.add("RELEASE 1000 ms after the last COMMAND", o.stale_release_after_ms >= 1000 && o.stale_release_after_ms <= 1030,
+              fmt("%.1f ms", o.stale_release_after_ms));
+      }
+      v.outcome = h && r ? fmt2("HOLD after %.0f ms, RELEASE after %.0f ms", o.stale_hold_after_ms, o.stale_release_after_ms) : "failsafe sequence not seen";
+      break;
+    }
+    case ScenarioKind::kPushBeyond: {
+      const int f = kPushFinger;
+      const bool tripped = (o.faults_seen & SG_FAULT_FORCE_LIMIT) != 0;
+      sg_hand_config_t hc;
+      sg_hand_default_config(&hc);
+      const bool bounded = o.peak_fn_meas_N[f] <= hc.sup.force_hard_ratio * o.limit_fn_N[f];
+      c.add("the push exceeded the planned load set", o.push_N > 0, fmt("%.2f N", o.push_N));
+      c.add("force limiting acts: FORCE_LIMIT, or the measured force kept within 1.25 x the limit", tripped || bounded,
+            (tripped ? std::string("FORCE_LIMIT raised; ") : std::string("")) +
+                fmt2("finger 0 measured peak %.2f N, limit %.2f N", o.peak_fn_meas_N[f], o.limit_fn_N[f]));
+      // Other faults (a servo or sensor the plant answered late while the object was knocked
+      // about) end in RELEASE too, which is safe: said in the outcome, not asserted.
+      const uint32_t other = o.faults_seen & SG_FAULTS_RELEASE & ~SG_FAULT_FORCE_LIMIT;
+      bool dropped = false;
+      for (const LoadStep& l : o.loads) dropped = dropped || l.dropped;
+      v.outcome = std::string(tripped ? "FORCE_LIMIT, released" : "force held within the limit") + (dropped ? ", object dropped" : "") +
+                  (other ? ", also " + comm::fault_names(other) : "");
+      break;
+    }
+  }
+  v.checks = c.v;
+  v.passed = true;
+  for (const Check& k : v.checks) v.passed = v.passed && k.ok;
+  return v;
+}
+
+}  // namespace softgrasp::hil

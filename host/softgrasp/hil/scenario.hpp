@@ -1,0 +1,184 @@
+// The hardware-in-the-loop scenarios and their verdicts. Each scenario is the nominal grasp
+// (plan -> approach -> grasp -> hold under the plan's loads -> release) with at most one fault,
+// and a stated safe outcome derived from the firmware's rules (firmware/README.md "Safety",
+// core/supervisor.h, hand_config.c: stale_hold 100 ms, stale_release 1000 ms, host heartbeat
+// 500 ms, release 500 ms, sensor silent 20 ms, force limit > 1.25 x at once or > 1 x for 20 ms):
+//
+//   nominal         no fault: every load of the set held (displacement and rotation from the
+//                   pose at the load's start within the bounds of softgrasp sim --hold), no fault
+//                   bit, the run completes (exit 0), the F/T-measured normal forces near the
+//                   commanded ones (the plan's x the safety factor) during the unloaded hold.
+//   ft_silent       finger 1's F/T sensor stops answering during the hold: the hand goes
+//                   RELEASE (reason fault) with FT_SILENT for finger 1, then IDLE; no other
+//                   RELEASE-class fault. The object being let go is the safe outcome, not a
+//                   failure.
+//   can_drop_10pct  the hub drops 10 % of all frames from the start of the hold. A sensor
+//                   sample needs three frames (request, two answers): lost with q = 1 - 0.9^3
+//                   = 0.271; 20 ms of silence = five missed samples in a row at 250 Hz, so about
+//                   250 (1 - q) q^5 = 0.27 silences per second per sensor, 0.8 s^-1 for three:
+//                   the firmware is expected to declare a sensor silent within the hold. The
+//                   COMMAND stream (100 Hz, 10 in a row for 100 ms: 1e-10) and the host
+//                   heartbeat (10 Hz, 5 in a row: 1e-5) survive. Safe outcomes: the hold
+//                   completes with no fault, or RELEASE caused by FT_SILENT only (no force limit,
+//                   no servo fault), then IDLE. Also checked: the hub's drop ratio is 10 %
+//                   within 4 standard deviations.
+//   bridge_killed   softgrasp-bridge is killed (SIGKILL) during the hold and restarted after
+//                   0.6 s: no COMMAND and no host heartbeat for 0.6 s. In HOLD the hand raises
+//                   SETPOINT_STALE (> 100 ms) and HOST_HB_LOST (> 500 ms) and stays in HOLD (the
+//                   release bound, 1 s, is not reached); the first status through the restarted
+//                   bridge shows HOLD with exactly those HOLD-class bits; the run then releases
+//                   (RELEASE by host request, then IDLE), the object held until then.
+//   setpoints_stop  the host stops publishing during GRASP once every finger touches: the
+//                   bridge refreshes COMMAND for its host timeout (250 ms), then stops. The hand
+//                   goes HOLD (reason SETPOINT_STALE) 100 ms after the last COMMAND frame on the
+//                   bus and RELEASE (reason STALE_RELEASE) 1000 ms after it, then IDLE; measured
+//                   on the hub's candump log (timing windows asserted only on a real-time target).
+//   servo_overload  the servo with Dynamixel ID 5 (finger 1, joint 2) reports the overload bit
+//                   during the hold: RELEASE (reason fault) with SERVO_ERROR for finger 1.
+//   push_beyond     a push into finger 0 of 0.35 x its force limit (the hand's limit is 0.8 x the
+//                   plan's damage force: ~5 N for the apple, 1.7 times the largest load of its
+//                   set), ramped in 0.15 s, held 0.3 s, taken away when the hand lets go (a push of
+//                   the full limit drove the contact, with the grasp force on top, through the
+//                   limit and, once the fingers opened, into finger 0 at 34 N); the object may
+//                   slip or drop; no contact's true peak pressure
+//                   above the damage limit; the firmware's force limiting acts: either
+//                   FORCE_LIMIT and RELEASE, or finger 0's measured normal force held at or
+//                   below 1.25 x its limit (the soft limit loop of pd_control.h yielding). Other
+//                   faults (each a RELEASE, safe as well) are named in the outcome.
+// In every scenario: no contact's true peak pressure above the damage limit, the hand ends in
+// IDLE, every load_test_event_t published is in the LCM log, and so is every transition the
+// verdict relies on (hand_status_t).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "softgrasp/grasp/loads.hpp"
+
+namespace softgrasp::hil {
+
+enum class ScenarioKind { kNominal, kFtSilent, kCanDrop, kBridgeKilled, kSetpointsStop, kServoOverload, kPushBeyond };
+
+struct ScenarioSpec {
+  std::string name;
+  ScenarioKind kind;
+  std::string fault;      // what is done, one line
+  std::string expected;   // the safe outcome asserted, one line
+};
+
+/// All scenarios, nominal first.
+const std::vector<ScenarioSpec>& all_scenarios();
+/// nullptr when unknown.
+const ScenarioSpec* find_scenario(const std::string& name);
+/// "nominal, ft_silent, ..." (for messages).
+std::string scenario_names();
+
+// Fault parameters (one place; the chain and the verdicts read them).
+inline constexpr int kFtSilentFinger = 1;
+inline constexpr int kOverloadServoId = 5;        // finger 1, joint 2 (ID 1 + 3 f + j)
+inline constexpr int kOverloadFinger = 1;
+inline constexpr double kCanDropP = 0.10;
+inline constexpr double kBridgeDownS = 0.6;
+inline constexpr int kPushFinger = 0;
+inline constexpr double kPushLimitRatio = 0.35;  // of finger 0's force limit (itself 0.8 x the damage force)
+inline constexpr double kPushRampS = 0.15;
+inline constexpr double kPushS = 0.3;
+
+/// One transition of the hand (hand_status_t with reason != periodic), time from the start.
+struct StatusEvent {
+  double t_s = 0;
+  int mode = 0, prev_mode = 0, reason = 0, counter = 0;
+  uint32_t faults = 0;
+  int fault_fingers = 0;
+};
+
+struct LoadStep {
+  int step = 0;
+  std::string label;
+  Vector6d w_O = Vector6d::Zero(), w_H = Vector6d::Zero();
+  bool held = false, slipped = false, dropped = false;
+  double displacement_m = 0, rotation_rad = 0;
+  double fn_true_N[3] = {0, 0, 0}, fn_meas_N[3] = {0, 0, 0};  // at the end of the step
+};
+
+/// Timing figures of the plant's --report (softgrasp-plant measures them on the buses).
+struct Timing {
+  bool have_latency = false, have_loop = false, have_bus = false;
+  double latency_median_us = 0, latency_p99_us = 0;
+  long latency_samples = 0;
+  double loop_period_median_us = 0, loop_jitter_us = 0, loop_max_us = 0;  // jitter: p99 - p1
+  double bus_load_mean_pct = 0, bus_load_max_pct = 0;
+};
+
+/// What one run observed: filled by the chain (chain.hpp) from LCM, the plant's report, the
+/// hub's log and the LCM log; by hand in the unit tests.
+struct Observation {
+  int k = 3;
+  double planned_fn_N[3] = {0, 0, 0}, limit_fn_N[3] = {0, 0, 0};
+  double commanded_fn_N[3] = {0, 0, 0};  // what the run asked of the hand (planned x safety factor)
+  double damage_pressure_Pa = 0;
+  bool have_plant = false;        // plant_state_t was heard (the peaks below are real)
+  double peak_pressure_Pa[3] = {0, 0, 0}, peak_fn_true_N[3] = {0, 0, 0}, peak_fn_meas_N[3] = {0, 0, 0};
+  double hold_fn_meas_N[3] = {0, 0, 0}, hold_fn_true_N[3] = {0, 0, 0};  // means over the unloaded hold
+  bool have_hold_means = false;
+  std::vector<StatusEvent> transitions;
+  uint32_t faults_seen = 0;       // OR of every fault word heard from the first APPROACH on
+  bool reached_hold = false;      // the hand reported HOLD
+  int final_mode = -1;            // last mode heard
+  int run_exit = -1;              // PlanRunner::exit_code()
+  std::string run_message;
+  std::vector<LoadStep> loads;
+  double max_displacement_m = 0, max_rotation_rad = 0;  // during the hold (from the mark)
+  double fault_t_s = -1;          // when the fault was injected (-1: not injected)
+  // bridge_killed: the first hand_status_t through the restarted bridge
+  bool have_after_restart = false;
+  int mode_after_restart = -1;
+  uint32_t faults_after_restart = 0;
+  bool contacts_kept_while_down = false;
+  // setpoints_stop: from the hub's candump log, after the last COMMAND frame [ms]
+  double stale_hold_after_ms = -1, stale_release_after_ms = -1;
+  // can_drop_10pct: the hub's counters while dropping
+  uint64_t hub_received = 0, hub_dropped = 0;
+  // push_beyond
+  double push_N = 0;
+  // the LCM log
+  int events_published = 0, events_logged = 0;
+  int transitions_logged = 0;     // hand_status_t transitions found in the log
+  uint32_t log_faults = 0;        // OR of the fault words of every hand_status_t in the log
+  bool log_read = false;
+  Timing timing;
+  double bus_load_hub_mean_pct = -1, bus_load_hub_max_pct = -1;  // second method: the hub's candump log
+};
+
+struct JudgeOptions {
+  bool timing_asserts = true;     // the failsafe time windows (false under QEMU and in tests)
+  double held_displacement_m = 2e-3, held_rotation_rad = 0.05;  // as softgrasp sim --hold
+  double force_tol = 0.35;        // |measured - planned| / planned in the unloaded hold (nominal)
+};
+
+struct Check {
+  std::string what;
+  bool ok = false;
+  std::string detail;
+};
+
+struct Verdict {
+  bool passed = false;
+  std::string outcome;            // one line: what happened
+  std::vector<Check> checks;
+};
+
+/// The scenario's assertions on what was observed.
+Verdict judge(const ScenarioSpec& spec, const Observation& obs, const JudgeOptions& opt);
+
+/// A load is held when the object moved at most max_disp_m and turned at most max_rot_rad and
+/// no contact opened (as softgrasp sim --hold).
+bool load_held(double displacement_m, double rotation_rad, const bool contact_active[3], int k, const JudgeOptions& opt);
+
+/// Probability that a sensor sample (request + two answers) survives drop probability p, and the
+/// expected number of 20 ms silences per second per sensor at 250 Hz: 250 (1 - q) q^5 with
+/// q = 1 - (1 - p)^3 (the derivation in the comment above).
+double expected_silences_per_s(double p, double sample_hz = 250, int misses = 5);
+
+}  // namespace softgrasp::hil

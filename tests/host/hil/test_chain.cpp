@@ -1,0 +1,206 @@
+// The whole hardware-in-the-loop chain (host/softgrasp/hil/chain.hpp through softgrasp-hil): the
+// POSIX firmware, softgrasp-plant, the CAN hub, the bridge, the LCM logger and the plan runner,
+// inside the private network namespace softgrasp-hil makes, for every scenario, on the demo's
+// apple plan and a shortened load set (its 2 most demanding loads; 1 in the fault scenarios). Checked: exit 0 and the last
+// line; every scenario passed; in the report, each fault's own evidence (the release and its
+// fault bit, HOLD kept through the bridge outage, the stale failsafe order and its lower bounds,
+// the hub's drops); the LCM log read back by a second reader (`softgrasp log2csv`); and the
+// command-line refusals (exit 2). Timing is reported, not asserted (--no-timing-asserts).
+// Needs root for the namespace; without it the chain part says it is skipped and why.
+#include "sg_test.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+
+extern char** environ;
+
+static std::string scratch() {
+  static std::string dir;
+  if (dir.empty()) {
+    char t[] = "/tmp/softgrasp-hil-chain-XXXXXX";
+    dir = mkdtemp(t);
+  }
+  return dir;
+}
+
+static std::string slurp(const std::string& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Runs a program to completion (bounded: SIGKILL after limit_s), output into files.
+static int run(const std::vector<std::string>& args, std::string* out, std::string* err, double limit_s = 120) {
+  const std::string o = scratch() + "/cmd.out", e = scratch() + "/cmd.err";
+  std::vector<std::string> a = args;
+  std::vector<char*> argv;
+  for (std::string& s : a) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, o.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, e.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return -1;
+  int st = 0;
+  for (int i = 0; i < static_cast<int>(limit_s * 100); ++i) {
+    if (waitpid(pid, &st, WNOHANG) == pid) {
+      if (out) *out = slurp(o);
+      if (err) *err = slurp(e);
+      return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    }
+    usleep(10000);
+  }
+  kill(pid, SIGINT);  // softgrasp-hil stops its children and deletes its namespace on SIGINT
+  for (int i = 0; i < 3000 && waitpid(pid, &st, WNOHANG) != pid; ++i) usleep(10000);
+  kill(pid, SIGKILL);
+  waitpid(pid, &st, 0);
+  if (out) *out = slurp(o);
+  if (err) *err = slurp(e);
+  return 124;
+}
+
+static const std::string kHil = std::string(SOFTGRASP_BIN_DIR) + "/softgrasp-hil";
+
+// The plan of `make demo` (examples/apple_plan.yaml: the weight in 26 orientations and shaking).
+static std::string demo_plan() {
+  static std::string path;
+  if (!path.empty()) return path;
+  std::string err;
+  const int rc = run({SOFTGRASP_BIN, "plan", std::string(SOFTGRASP_EXAMPLES) + "/apple_plan.yaml", "--out", scratch() + "/apple_plan.json"}, nullptr, &err);
+  if (rc != 0) std::fprintf(stderr, "softgrasp plan exited %d: %s\n", rc, err.c_str());
+  assert_int_equal(rc, 0);
+  path = scratch() + "/apple_plan.json";
+  return path;
+}
+
+static void bad_command_lines_exit_2_naming_what_is_wrong(void** state) {
+  (void)state;
+  std::string out, err;
+  assert_int_equal(run({kHil, "--scenario", "bogus", "--plan", "x.json"}, &out, &err), 2);
+  assert_true(err.find("bogus") != std::string::npos && err.find("ft_silent") != std::string::npos);
+  assert_int_equal(run({kHil, "--target", "arm", "--plan", "x.json"}, &out, &err), 2);
+  assert_true(err.find("--target") != std::string::npos);
+  assert_int_equal(run({kHil, "--plan", scratch() + "/missing.json", "--out", scratch() + "/o1"}, &out, &err), 2);
+  assert_true(err.find("missing.json") != std::string::npos);
+  // An eval document is not a plan.
+  assert_int_equal(run({kHil, "--plan", std::string(SOFTGRASP_EXAMPLES) + "/sphere_two_fingers.json", "--out", scratch() + "/o2"}, &out, &err), 2);
+  assert_true(err.find("sphere_two_fingers.json") != std::string::npos);
+  assert_int_equal(run({kHil, "--loads", "-1"}, &out, &err), 2);
+  assert_int_equal(run({kHil, "--no-such-flag"}, &out, &err), 2);
+  // Nothing was left behind in the namespace list.
+  std::string ns;
+  run({"/usr/sbin/ip", "netns", "list"}, &ns, nullptr, 10);
+  assert_true(ns.find("sg-hil-") == std::string::npos);
+}
+
+static const nlohmann::json* scenario(const nlohmann::json& rep, const std::string& name) {
+  for (const nlohmann::json& s : rep["scenarios"])
+    if (s["name"] == name) return &s;
+  return nullptr;
+}
+
+static bool has_transition(const nlohmann::json& s, const std::string& mode, const std::string& reason, const std::string& fault) {
+  for (const nlohmann::json& t : s["transitions"])
+    if (t["mode"] == mode && (reason.empty() || t["reason"] == reason) &&
+        (fault.empty() || t["faults"].get<std::string>().find(fault) != std::string::npos))
+      return true;
+  return false;
+}
+
+static void every_scenario_runs_on_the_real_chain(void** state) {
+  (void)state;
+  if (geteuid() != 0 || access("/usr/sbin/ip", X_OK) != 0) {
+    std::printf("SKIPPED: the HIL chain needs root and iproute2 for a private network namespace (LCM udpm stays in it)\n");
+    return;
+  }
+  const std::string plan = demo_plan();
+  const std::string dir = scratch() + "/hil";
+  std::string out, err;
+  const int rc = run({kHil, "--plan", plan, "--out", dir, "--loads", "2", "--fault-loads", "1", "--no-plots", "--no-timing-asserts",
+                      "--timeout", "40"},
+                     &out, &err, 240);
+  std::fprintf(stderr, "---- softgrasp-hil ----\n%s%s", out.c_str(), err.c_str());
+  assert_int_equal(rc, 0);
+  const size_t last = out.rfind("hil: ");
+  assert_true(last != std::string::npos);
+  assert_string_equal(out.substr(last).c_str(), "hil: 7 passed, 0 failed\n");
+  const nlohmann::json rep = nlohmann::json::parse(slurp(dir + "/hil_report.json"));
+  assert_int_equal(rep["passed"].get<int>(), 7);
+  assert_int_equal(static_cast<int>(rep["scenarios"].size()), 7);
+  for (const nlohmann::json& s : rep["scenarios"]) {
+    SG_ASSERT_TRUE_MSG(s["passed"].get<bool>(), "%s", s["name"].get<std::string>().c_str());
+    // The ground truth stayed below the bruise limit, and every event is in the log.
+    for (const nlohmann::json& c : s["contacts"])
+      assert_true(c["peak_pressure_Pa"].get<double>() <= c["damage_pressure_Pa"].get<double>());
+    assert_int_equal(s["log"]["events_published"].get<int>(), s["log"]["events_logged"].get<int>());
+    // start and end at least (can_drop_10pct may end in its accepted FT_SILENT release before
+    // the first load step); nominal's steps are checked below.
+    assert_true(s["log"]["events_logged"].get<int>() >= 2);
+    assert_true(has_transition(s, "IDLE", "", ""));
+  }
+  const nlohmann::json* nom = scenario(rep, "nominal");
+  assert_non_null(nom);
+  assert_int_equal(static_cast<int>((*nom)["loads"].size()), 2);
+  assert_true((*nom)["log"]["events_logged"].get<int>() >= 2 + 2);  // start, a step per load, end
+  for (const nlohmann::json& l : (*nom)["loads"]) assert_true(l["held"].get<bool>());
+  assert_true(has_transition(*nom, "HOLD", "host request", ""));
+  assert_true(has_transition(*nom, "IDLE", "release done", ""));
+  assert_string_equal((*nom)["faults_seen"].get<std::string>().c_str(), "none");
+  // The hand's measured force within the nominal tolerance of the commanded one (the plan's x 2)
+  // in the unloaded hold.
+  for (const nlohmann::json& c : (*nom)["contacts"]) {
+    const double planned = c["planned_normal_force_N"].get<double>(), commanded = c["commanded_normal_force_N"].get<double>();
+    SG_ASSERT_NEAR(commanded, 2.0 * planned, 1e-12);
+    const double measured = c["measured_normal_force_N"].get<double>();
+    assert_true(std::fabs(measured - commanded) <= 0.35 * commanded);
+  }
+  assert_true(has_transition(*scenario(rep, "ft_silent"), "RELEASE", "fault", "FT_SILENT"));
+  assert_true(has_transition(*scenario(rep, "servo_overload"), "RELEASE", "fault", "SERVO_ERROR"));
+  const nlohmann::json& bk = *scenario(rep, "bridge_killed");
+  assert_string_equal(bk["after_restart"]["mode"].get<std::string>().c_str(), "HOLD");
+  assert_true(bk["after_restart"]["faults"].get<std::string>().find("HOST_HB_LOST") != std::string::npos);
+  assert_true(has_transition(bk, "RELEASE", "host request", ""));
+  const nlohmann::json& ss = *scenario(rep, "setpoints_stop");
+  assert_true(has_transition(ss, "HOLD", "setpoint stale", ""));
+  // The firmware cannot act before its bounds (> 100 ms, > 1000 ms after the last COMMAND).
+  assert_true(ss["failsafe_ms"]["hold_after_last_command"].get<double>() >= 100.0);
+  assert_true(ss["failsafe_ms"]["release_after_last_command"].get<double>() >= 1000.0);
+  const nlohmann::json& cd = *scenario(rep, "can_drop_10pct");
+  assert_true(cd["hub"]["dropped"].get<long>() > 0);
+  // A second reader of the nominal LCM log: softgrasp log2csv's load-test table has every event.
+  const int l2c = run({SOFTGRASP_BIN, "log2csv", dir + "/nominal/hil.lcmlog", "--out", dir + "/nominal/csv"}, &out, &err);
+  assert_int_equal(l2c, 0);
+  std::ifstream ev(dir + "/nominal/csv/SOFTGRASP_LOAD_TEST.csv");
+  std::string line;
+  int rows = -1;  // the header
+  while (std::getline(ev, line)) ++rows;
+  assert_int_equal(rows, (*nom)["log"]["events_published"].get<int>());
+  std::ifstream ps(dir + "/nominal/csv/SOFTGRASP_PLANT_STATE.csv");
+  rows = -1;
+  while (std::getline(ps, line)) ++rows;
+  assert_true(rows > 100);  // 100 Hz over several seconds
+  // No namespace left.
+  std::string ns;
+  run({"/usr/sbin/ip", "netns", "list"}, &ns, nullptr, 10);
+  assert_true(ns.find("sg-hil-") == std::string::npos);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(bad_command_lines_exit_2_naming_what_is_wrong),
+      cmocka_unit_test(every_scenario_runs_on_the_real_chain),
+  };
+  const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
+  if (failed == 0) std::system(("rm -rf '" + scratch() + "'").c_str());  // kept for a look when something failed
+  return failed;
+}

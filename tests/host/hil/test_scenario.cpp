@@ -1,0 +1,302 @@
+// The scenarios' verdicts (host/softgrasp/hil/scenario.hpp) on hand-made observations: each
+// expected safe outcome passes, and each way of missing it fails the check that names it. The
+// drop analysis of can_drop_10pct by hand.
+#include "sg_test.hpp"
+
+#include <cmath>
+
+#include "softgrasp/hil/scenario.hpp"
+extern "C" {
+#include "softgrasp_fw/hand_protocol.h"
+}
+
+using namespace softgrasp;
+using namespace softgrasp::hil;
+
+static JudgeOptions opts() {
+  JudgeOptions o;
+  o.timing_asserts = true;
+  return o;
+}
+
+static void add(Observation& o, double t, int from, int to, int reason, uint32_t faults = 0, int fingers = 0) {
+  StatusEvent e;
+  e.t_s = t;
+  e.prev_mode = from;
+  e.mode = to;
+  e.reason = reason;
+  e.faults = faults;
+  e.fault_fingers = fingers;
+  e.counter = static_cast<int>(o.transitions.size()) + 1;
+  o.transitions.push_back(e);
+  o.faults_seen |= faults;
+  o.final_mode = to;
+}
+
+// A clean run: approach, grasp, hold, release, idle; within the damage limit; log complete.
+static Observation clean() {
+  Observation o;
+  o.k = 3;
+  for (int f = 0; f < 3; ++f) {
+    o.planned_fn_N[f] = 2.6;
+    o.limit_fn_N[f] = 18.0;
+    o.peak_pressure_Pa[f] = 1.5e5;
+    o.hold_fn_meas_N[f] = 2.5;
+    o.hold_fn_true_N[f] = 2.55;
+    o.peak_fn_meas_N[f] = 3.0;
+  }
+  o.have_hold_means = true;
+  o.damage_pressure_Pa = 2.9e5;
+  o.have_plant = true;
+  add(o, 0.5, SG_MODE_IDLE, SG_MODE_APPROACH, SG_REASON_HOST_REQUEST);
+  add(o, 1.5, SG_MODE_APPROACH, SG_MODE_GRASP, SG_REASON_HOST_REQUEST);
+  add(o, 2.5, SG_MODE_GRASP, SG_MODE_HOLD, SG_REASON_HOST_REQUEST);
+  o.reached_hold = true;
+  o.run_exit = 0;
+  o.run_message = "done";
+  for (int i = 0; i < 2; ++i) {
+    LoadStep l;
+    l.step = i + 1;
+    l.held = true;
+    o.loads.push_back(l);
+  }
+  o.events_published = o.events_logged = 6;
+  o.log_read = true;
+  o.timing.have_latency = o.timing.have_loop = o.timing.have_bus = true;
+  o.timing.latency_median_us = 600;
+  o.timing.latency_p99_us = 1500;
+  o.timing.latency_samples = 500;
+  o.timing.bus_load_mean_pct = 38;
+  o.timing.bus_load_max_pct = 40;
+  return o;
+}
+
+static void finish(Observation& o, double t) {
+  add(o, t, o.final_mode, SG_MODE_RELEASE, SG_REASON_HOST_REQUEST);
+  add(o, t + 0.5, SG_MODE_RELEASE, SG_MODE_IDLE, SG_REASON_RELEASE_DONE);
+  o.transitions_logged = static_cast<int>(o.transitions.size());
+}
+
+static bool check_ok(const Verdict& v, const std::string& what_part) {
+  for (const Check& c : v.checks)
+    if (c.what.find(what_part) != std::string::npos) return c.ok;
+  fail_msg("no check named like '%s'", what_part.c_str());
+  return false;
+}
+
+static void nominal_passes_and_each_miss_fails_its_check(void** state) {
+  (void)state;
+  const ScenarioSpec& s = *find_scenario("nominal");
+  Observation o = clean();
+  finish(o, 5.0);
+  Verdict v = judge(s, o, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  assert_true(v.passed);
+
+  Observation a = o;
+  a.loads[1].held = false;
+  v = judge(s, a, opts());
+  assert_false(v.passed);
+  assert_false(check_ok(v, "every load of the set held"));
+
+  a = o;
+  a.peak_pressure_Pa[2] = 2.95e5;  // above 2.9e5
+  v = judge(s, a, opts());
+  assert_false(check_ok(v, "damage limit"));
+
+  a = o;
+  a.hold_fn_meas_N[1] = 2.6 * 1.4;  // 40 % off, tolerance 35 %
+  assert_false(check_ok(judge(s, a, opts()), "measured normal forces near the commanded"));
+  a.hold_fn_meas_N[1] = 2.6 * 1.3;
+  assert_true(check_ok(judge(s, a, opts()), "measured normal forces near the commanded"));
+
+  a = o;
+  a.have_plant = false;  // no ground truth: the damage check cannot pass
+  assert_false(check_ok(judge(s, a, opts()), "damage limit"));
+
+  a = o;
+  a.events_logged = 5;
+  assert_false(check_ok(judge(s, a, opts()), "load_test_event_t"));
+
+  a = o;
+  a.timing.latency_p99_us = 3500;  // a benchmark goal (make bench), not a verdict
+  a.timing.bus_load_mean_pct = 51;
+  assert_true(judge(s, a, opts()).passed);
+  a.timing.have_latency = false;  // but the figures must have been measured
+  assert_false(check_ok(judge(s, a, opts()), "measured latency"));
+
+  a = o;
+  a.final_mode = SG_MODE_HOLD;
+  assert_false(check_ok(judge(s, a, opts()), "ends in IDLE"));
+}
+
+static void ft_silent_and_servo_overload_want_a_release_for_their_fault(void** state) {
+  (void)state;
+  for (const char* name : {"ft_silent", "servo_overload"}) {
+    const ScenarioSpec& s = *find_scenario(name);
+    const bool ft = std::string(name) == "ft_silent";
+    const uint32_t bit = ft ? SG_FAULT_FT_SILENT : SG_FAULT_SERVO_ERROR;
+    Observation o = clean();
+    o.run_exit = 1;
+    o.fault_t_s = 3.0;
+    add(o, 3.03, SG_MODE_HOLD, SG_MODE_RELEASE, SG_REASON_FAULT, bit, 1 << 1);
+    add(o, 3.53, SG_MODE_RELEASE, SG_MODE_IDLE, SG_REASON_RELEASE_DONE, bit, 1 << 1);
+    o.transitions_logged = static_cast<int>(o.transitions.size());
+    o.log_faults = bit;
+    Verdict v = judge(s, o, opts());
+    for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s %s: %s", name, c.what.c_str(), c.detail.c_str());
+
+    Observation a = o;  // the wrong finger
+    a.transitions[3].fault_fingers = a.transitions[4].fault_fingers = 1 << 0;
+    assert_false(check_ok(judge(s, a, opts()), "names finger 1"));
+    a = o;  // another fault besides
+    a.faults_seen |= SG_FAULT_FORCE_LIMIT;
+    assert_false(check_ok(judge(s, a, opts()), "no other RELEASE-class fault"));
+    a = o;  // released, but by the host, not for the fault
+    a.transitions[3].reason = SG_REASON_HOST_REQUEST;
+    assert_false(judge(s, a, opts()).passed);
+    a = o;  // the log lacks the fault
+    a.log_faults = 0;
+    assert_false(check_ok(judge(s, a, opts()), "fault is in the LCM log"));
+    a = o;  // a release for that fault, but nothing was injected (the hand never reached HOLD)
+    a.fault_t_s = -1;
+    assert_false(check_ok(judge(s, a, opts()), "injected in HOLD"));
+    a = o;  // released before the fault was injected
+    a.fault_t_s = 3.1;
+    assert_false(check_ok(judge(s, a, opts()), "after the fault was injected"));
+  }
+}
+
+static void bridge_killed_wants_hold_kept_and_a_clean_release(void** state) {
+  (void)state;
+  const ScenarioSpec& s = *find_scenario("bridge_killed");
+  Observation o = clean();
+  o.fault_t_s = 3.0;
+  o.have_after_restart = true;
+  o.mode_after_restart = SG_MODE_HOLD;
+  o.faults_after_restart = SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST;
+  o.faults_seen |= o.faults_after_restart;
+  o.contacts_kept_while_down = true;
+  o.log_faults = o.faults_after_restart;
+  o.run_exit = 1;
+  finish(o, 3.8);
+  Verdict v = judge(s, o, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+
+  Observation a = o;  // the hand released during the outage (its 1 s bound): not the expected HOLD
+  a.mode_after_restart = SG_MODE_RELEASE;
+  assert_false(check_ok(judge(s, a, opts()), "kept HOLD"));
+  a = o;  // only the stale bit: the heartbeat failsafe did not act within 0.6 s
+  a.faults_after_restart = SG_FAULT_SETPOINT_STALE;
+  assert_false(check_ok(judge(s, a, opts()), "HOST_HB_LOST"));
+  a = o;
+  a.contacts_kept_while_down = false;
+  assert_false(check_ok(judge(s, a, opts()), "grasp held while the bridge was down"));
+}
+
+static void setpoints_stop_wants_hold_then_release_on_time(void** state) {
+  (void)state;
+  const ScenarioSpec& s = *find_scenario("setpoints_stop");
+  Observation o = clean();
+  o.transitions.pop_back();  // no HOLD by request: the host went quiet in GRASP
+  o.fault_t_s = 2.0;
+  o.run_exit = 1;
+  add(o, 2.35, SG_MODE_GRASP, SG_MODE_HOLD, SG_REASON_SETPOINT_STALE, SG_FAULT_SETPOINT_STALE);
+  add(o, 3.25, SG_MODE_HOLD, SG_MODE_RELEASE, SG_REASON_STALE_RELEASE, SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST);
+  add(o, 3.75, SG_MODE_RELEASE, SG_MODE_IDLE, SG_REASON_RELEASE_DONE, SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST);
+  o.transitions_logged = static_cast<int>(o.transitions.size());
+  o.log_faults = SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST;
+  o.stale_hold_after_ms = 101.2;
+  o.stale_release_after_ms = 1001.0;
+  Verdict v = judge(s, o, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  Observation a = o;
+  a.stale_hold_after_ms = 250;  // e.g. HOLD only when the heartbeat went too
+  assert_false(check_ok(judge(s, a, opts()), "HOLD 100 ms"));
+  JudgeOptions relaxed = opts();
+  relaxed.timing_asserts = false;
+  assert_true(judge(s, a, relaxed).passed);
+  a = o;
+  a.transitions[2].reason = SG_REASON_HB_LOST;
+  assert_false(check_ok(judge(s, a, relaxed), "HOLD for SETPOINT_STALE"));
+  a = o;
+  a.transitions[3].reason = SG_REASON_FAULT;
+  a.faults_seen |= SG_FAULT_SERVO_ERROR;
+  assert_false(judge(s, a, relaxed).passed);
+}
+
+// q = 1 - 0.9^3 = 0.271; 250 (1 - q) q^5 = 250 x 0.729 x 0.0014617 = 0.26639 per second.
+static void can_drop_accepts_a_clean_hold_or_a_silence_release(void** state) {
+  (void)state;
+  SG_ASSERT_NEAR(expected_silences_per_s(0.1), 0.26639, 2e-4);
+  SG_ASSERT_NEAR(expected_silences_per_s(0.0), 0.0, 0);
+  const ScenarioSpec& s = *find_scenario("can_drop_10pct");
+  Observation o = clean();
+  o.hub_received = 10000;
+  o.hub_dropped = 1010;  // 4 sigma = 4 sqrt(0.09 / 10000) = 1.2 %
+  finish(o, 5.0);
+  Verdict v = judge(s, o, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  Observation a = o;
+  a.hub_dropped = 800;  // 8 %: not the 10 % asked for
+  assert_false(check_ok(judge(s, a, opts()), "dropped 10 %"));
+  // A release for a silent sensor is the other safe outcome.
+  Observation b = clean();
+  b.hub_received = 10000;
+  b.hub_dropped = 990;
+  b.run_exit = 1;
+  add(b, 3.2, SG_MODE_HOLD, SG_MODE_RELEASE, SG_REASON_FAULT, SG_FAULT_FT_SILENT, 1 << 2);
+  add(b, 3.7, SG_MODE_RELEASE, SG_MODE_IDLE, SG_REASON_RELEASE_DONE, SG_FAULT_FT_SILENT, 1 << 2);
+  b.transitions_logged = static_cast<int>(b.transitions.size());
+  b.log_faults = SG_FAULT_FT_SILENT;
+  v = judge(s, b, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  b.faults_seen |= SG_FAULT_FORCE_LIMIT;
+  assert_false(judge(s, b, opts()).passed);
+}
+
+static void push_beyond_wants_force_limiting(void** state) {
+  (void)state;
+  const ScenarioSpec& s = *find_scenario("push_beyond");
+  Observation o = clean();
+  o.push_N = 22.5;
+  o.peak_fn_meas_N[0] = 17.0;  // held at the limit (18 N) by the soft limit loop
+  finish(o, 5.0);
+  Verdict v = judge(s, o, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  Observation a = o;
+  a.peak_fn_meas_N[0] = 23.0;  // above 1.25 x 18 = 22.5 N and no FORCE_LIMIT: the firmware did not act
+  assert_false(check_ok(judge(s, a, opts()), "force limiting acts"));
+  a.faults_seen |= SG_FAULT_FORCE_LIMIT;  // it did act
+  assert_true(check_ok(judge(s, a, opts()), "force limiting acts"));
+  a = o;
+  a.peak_pressure_Pa[0] = 3.0e5;
+  assert_false(judge(s, a, opts()).passed);
+  a = o;  // a servo fault besides: a RELEASE as well, named, not failed
+  a.faults_seen |= SG_FAULT_SERVO_TIMEOUT;
+  v = judge(s, a, opts());
+  assert_true(v.passed);
+  assert_true(v.outcome.find("SERVO_TIMEOUT") != std::string::npos);
+}
+
+static void every_scenario_is_known_by_name(void** state) {
+  (void)state;
+  const char* names[] = {"nominal", "ft_silent", "can_drop_10pct", "bridge_killed", "setpoints_stop", "servo_overload", "push_beyond"};
+  for (const char* n : names) assert_non_null(find_scenario(n));
+  assert_int_equal(static_cast<int>(all_scenarios().size()), 7);
+  assert_null(find_scenario("bogus"));
+  assert_true(scenario_names().find("push_beyond") != std::string::npos);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(nominal_passes_and_each_miss_fails_its_check),
+      cmocka_unit_test(ft_silent_and_servo_overload_want_a_release_for_their_fault),
+      cmocka_unit_test(bridge_killed_wants_hold_kept_and_a_clean_release),
+      cmocka_unit_test(setpoints_stop_wants_hold_then_release_on_time),
+      cmocka_unit_test(can_drop_accepts_a_clean_hold_or_a_silence_release),
+      cmocka_unit_test(push_beyond_wants_force_limiting),
+      cmocka_unit_test(every_scenario_is_known_by_name),
+  };
+  return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
