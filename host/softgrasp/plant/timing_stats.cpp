@@ -56,12 +56,30 @@ void LatencyTracker::on_setpoints(int64_t utime_us, int64_t arrival_wall_us) {
   p.utime_us = utime_us;
   p.arrival_us = arrival_wall_us;
   p.remaining = (1u << kFingers) - 1u;
-  pending_.push_back(p);
+  // The plant may take the COMMAND from its CAN socket before the message from its LCM socket
+  // (both become readable within microseconds): the committing COMMAND can already be in the
+  // recent history, and so can the sync writes after it.
+  for (const int64_t c : recent_commands_)
+    if (c >= utime_us) {
+      p.committed = true;
+      p.command_us = c;
+      break;
+    }
+  if (p.committed)
+    for (int f = 0; f < kFingers; ++f)
+      for (const int64_t w : recent_sync_[static_cast<size_t>(f)])
+        if (w >= p.command_us) {
+          hist_.add(w - p.utime_us);
+          p.remaining = static_cast<uint8_t>(p.remaining & ~(1u << f));
+          break;
+        }
+  if (p.remaining != 0) pending_.push_back(p);
 }
 
 void LatencyTracker::on_command_frame(int64_t wall_us) {
+  remember(recent_commands_, wall_us);
   for (Pending& p : pending_)
-    if (!p.committed && p.arrival_us <= wall_us) {
+    if (!p.committed && p.utime_us <= wall_us) {
       p.committed = true;
       p.command_us = wall_us;
     }
@@ -69,6 +87,7 @@ void LatencyTracker::on_command_frame(int64_t wall_us) {
 
 void LatencyTracker::on_sync_write(int finger, int64_t wall_us) {
   if (finger < 0 || finger >= kFingers) return;
+  remember(recent_sync_[static_cast<size_t>(finger)], wall_us);
   const uint8_t bit = static_cast<uint8_t>(1u << finger);
   for (Pending& p : pending_)
     if (p.committed && p.command_us <= wall_us && (p.remaining & bit)) {
@@ -76,6 +95,11 @@ void LatencyTracker::on_sync_write(int finger, int64_t wall_us) {
       p.remaining = static_cast<uint8_t>(p.remaining & ~bit);
     }
   while (!pending_.empty() && pending_.front().committed && pending_.front().remaining == 0) pending_.pop_front();
+}
+
+void LatencyTracker::remember(std::deque<int64_t>& times, int64_t t) {
+  times.push_back(t);
+  if (times.size() > kHistory) times.pop_front();
 }
 
 void LoopPeriodTracker::on_sync_write(int bus, int64_t mono_us) {

@@ -3,11 +3,15 @@
 // here once.
 //
 //  (a) setpoint-to-servo latency [us]: a hand_setpoints_t carries utime = wall clock at publish;
-//      after its arrival at the plant the first COMMAND frame on CAN commits it on the hand, and
-//      the first servo sync write on finger f's bus after that COMMAND is the servo receiving it.
-//      One sample per message and finger: t_wall(sync write on f) - utime. A message that
-//      arrives while an older one waits for its COMMAND shares that COMMAND (it was committed
-//      by it too).
+//      the first COMMAND frame on CAN heard at or after utime commits it on the hand (the bridge
+//      sends its setpoint frames and a COMMAND as soon as the message reaches it; a periodic
+//      COMMAND refresh between publish and that moment is taken instead, which moves the sample
+//      by less than one control tick), and the first servo sync write on finger f's bus after
+//      that COMMAND is the servo receiving it. One sample per message and finger:
+//      t_wall(sync write on f) - utime. The COMMAND and the sync writes may be heard before the
+//      message itself (the plant reads its CAN and LCM sockets in turn), hence the short
+//      history of both. A message that arrives while an older one waits for its COMMAND shares
+//      that COMMAND (it was committed by it too).
 //  (b) control-loop period [us]: inter-arrival of sync writes on each bus (the firmware writes
 //      one per servo transaction, every tick on hardware); jitter = p99 - p1 of those periods,
 //      and the maximum.
@@ -72,7 +76,11 @@ class LatencyTracker {
     bool committed = false;
     uint8_t remaining = 0;  ///< fingers still to see their sync write (bit f)
   };
+  static constexpr size_t kHistory = 64;  ///< recent COMMAND / sync-write times kept (> 60 ms at 1 kHz)
+  static void remember(std::deque<int64_t>& times, int64_t t);
   std::deque<Pending> pending_;
+  std::deque<int64_t> recent_commands_;
+  std::array<std::deque<int64_t>, kFingers> recent_sync_;
   DurationHistogram hist_;
   int64_t messages_ = 0, dropped_ = 0;
 };

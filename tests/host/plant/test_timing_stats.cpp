@@ -88,6 +88,23 @@ static void latency_from_utime_through_command_to_sync_write(void** /*state*/) {
   assert_int_equal(u.latency_us().count(), 3);
   assert_int_equal(u.latency_us().max(), 800);
   assert_int_equal(u.messages(), 3);
+  // The race of a real poll loop: the committing COMMAND (heard at 2000, after the publish at
+  // 1900) and the sync writes after it are read from the CAN and servo sockets before the
+  // message from the LCM socket (2600). A COMMAND before the publish (1800) commits nothing.
+  LatencyTracker r;
+  r.on_command_frame(1800);
+  r.on_sync_write(0, 1850);
+  r.on_command_frame(2000);
+  r.on_sync_write(0, 2400);
+  r.on_sync_write(1, 2450);
+  r.on_sync_write(0, 2500);
+  r.on_setpoints(1900, 2600);
+  assert_int_equal(r.latency_us().count(), 2);   // fingers 0 and 1 at once: 2400 - 1900, 2450 - 1900
+  assert_int_equal(r.latency_us().min(), 500);
+  assert_int_equal(r.latency_us().max(), 550);
+  r.on_sync_write(2, 2700);                        // finger 2's write comes later
+  assert_int_equal(r.latency_us().count(), 3);
+  assert_int_equal(r.latency_us().max(), 800);
 }
 
 static void loop_period_and_jitter_by_hand(void** /*state*/) {
