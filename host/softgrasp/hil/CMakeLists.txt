@@ -6,7 +6,7 @@
 file(GLOB SOFTGRASP_HIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(softgrasp_hil STATIC ${SOFTGRASP_HIL_SOURCES})
 target_include_directories(softgrasp_hil PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/firmware/core/include)
-target_link_libraries(softgrasp_hil PUBLIC softgrasp_comm softgrasp_can softgrasp_core)
+target_link_libraries(softgrasp_hil PUBLIC softgrasp_comm softgrasp_can softgrasp_plant softgrasp_core)
 
 add_executable(softgrasp-hil ${CMAKE_SOURCE_DIR}/host/apps/softgrasp_hil.cpp)
 target_link_libraries(softgrasp-hil PRIVATE softgrasp_hil CLI11::CLI11)

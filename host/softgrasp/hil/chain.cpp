@@ -1,4 +1,5 @@
 #include "softgrasp/hil/chain.hpp"
+#include "softgrasp/plant/timing_stats.hpp"
 
 #include <poll.h>
 #include <sched.h>
@@ -157,21 +158,12 @@ void bus_load_from_candump(const std::string& path, double& mean_pct, double& ma
   } catch (const InputError&) {
     return;
   }
-  if (recs.empty()) return;
-  std::vector<double> windows;
-  int64_t start = recs.front().time_us;
-  uint64_t bits = 0;
-  for (const CanLogRecord& r : recs) {
-    while (r.time_us >= start + 1000000) {
-      windows.push_back(100.0 * static_cast<double>(bits) / SG_CAN_BITRATE_BPS);
-      bits = 0;
-      start += 1000000;
-    }
-    bits += sg_can_frame_bits_worst(r.dlc);
-  }
-  if (windows.empty()) return;
-  mean_pct = std::accumulate(windows.begin(), windows.end(), 0.0) / static_cast<double>(windows.size());
-  max_pct = *std::max_element(windows.begin(), windows.end());
+  // One definition of the figure: the plant's meter (plant/timing_stats.hpp), fed from the log.
+  plant::BusLoadMeter meter;
+  for (const CanLogRecord& r : recs) meter.on_frame(r.time_us, r.dlc);
+  if (meter.windows_percent().empty()) return;
+  mean_pct = meter.mean_percent();
+  max_pct = meter.max_percent();
 }
 
 void stale_times_from_candump(const std::string& path, double& hold_after_ms, double& release_after_ms) {
