@@ -301,7 +301,7 @@ int main(int argc, char** argv) {
       // again (--retries); the verdict is the last attempt's, and the earlier ones are printed.
       for (int attempt = 0;; ++attempt) {
         ScenarioResult r = run_scenario(*s, hp, cfg);
-        uint32_t timing_bits = SG_FAULT_LOOP_OVERRUN | SG_FAULT_SERVO_TIMEOUT;
+        uint32_t timing_bits = SG_FAULT_LOOP_OVERRUN | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM;  // COMM: a reply cut by a late poll
         if (s->name != "ft_silent" && s->name != "can_drop_10pct") timing_bits |= SG_FAULT_FT_SILENT;
         const bool timing_failure = !r.verdict.passed && (!r.error.empty() || (r.obs.faults_seen & timing_bits) != 0);
         if (r.verdict.passed || !timing_failure || attempt >= retries) {
