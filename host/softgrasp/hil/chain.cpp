@@ -233,17 +233,15 @@ class Monitor {
       if (m.mode == SG_MODE_APPROACH) armed = true;
       if (armed) faults_seen |= faults;
       if (m.mode == SG_MODE_HOLD) reached_hold = true;
-      if (m.reason != SG_REASON_PERIODIC && (transitions.empty() || m.counter != transitions.back().counter)) {
-        StatusEvent e;
-        e.t_s = t();
-        e.mode = m.mode;
-        e.prev_mode = m.prev_mode;
-        e.reason = m.reason;
-        e.counter = m.counter;
-        e.faults = faults;
-        e.fault_fingers = m.fault_fingers;
-        transitions.push_back(e);
-      }
+      StatusEvent e;
+      e.t_s = t();
+      e.mode = m.mode;
+      e.prev_mode = m.prev_mode;
+      e.reason = m.reason;
+      e.counter = m.counter;
+      e.faults = faults;
+      e.fault_fingers = m.fault_fingers;
+      record_status(transitions, e, m.reason == SG_REASON_PERIODIC);
       if (on_status) on_status(m);
     } else if (ch == channels::kWrench) {
       fingertip_wrench_t m;

@@ -51,8 +51,11 @@ void common_checks(const Observation& o, Checks& c) {
   c.add("the hand ends in IDLE", o.final_mode == SG_MODE_IDLE, std::string("last mode ") + (o.final_mode >= 0 ? comm::mode_name(o.final_mode) : "never heard"));
   c.add("every load_test_event_t is in the LCM log", o.log_read && o.events_logged == o.events_published && o.events_published > 0,
         o.log_read ? std::to_string(o.events_logged) + " of " + std::to_string(o.events_published) : "the log could not be read");
-  c.add("the hand's transitions are in the LCM log", o.log_read && o.transitions_logged >= static_cast<int>(o.transitions.size()),
-        std::to_string(o.transitions_logged) + " logged, " + std::to_string(o.transitions.size()) + " heard live");
+  const long heard = std::count_if(o.transitions.begin(), o.transitions.end(), [](const StatusEvent& e) { return !e.inferred; });
+  const long lost = static_cast<long>(o.transitions.size()) - heard;
+  c.add("the hand's transitions are in the LCM log", o.log_read && o.transitions_logged >= heard,
+        std::to_string(o.transitions_logged) + " logged, " + std::to_string(heard) + " heard live" +
+            (lost ? ", " + std::to_string(lost) + " inferred from periodic status (frame lost on the bus)" : ""));
 }
 
 void fault_in_log(const Observation& o, uint32_t bits, Checks& c) {
@@ -66,7 +69,7 @@ void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
   c.add("the fault was injected in HOLD", o.fault_t_s >= 0, o.fault_t_s >= 0 ? fmt("at %.3f s", o.fault_t_s) : "never (the hand did not reach HOLD)");
   const StatusEvent* r = nullptr;
   for (const StatusEvent& e : o.transitions)
-    if (e.mode == SG_MODE_RELEASE && e.reason == SG_REASON_FAULT && (e.faults & bit)) {
+    if (is_fault_release(e) && (e.faults & bit)) {
       r = &e;
       break;
     }
@@ -82,6 +85,31 @@ void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
 }
 
 }  // namespace
+
+bool is_fault_release(const StatusEvent& e) {
+  if (e.mode != SG_MODE_RELEASE) return false;
+  return e.reason == SG_REASON_FAULT || (e.inferred && (e.faults & SG_FAULTS_RELEASE));
+}
+
+void record_status(std::vector<StatusEvent>& transitions, const StatusEvent& status, bool periodic) {
+  for (StatusEvent& e : transitions)
+    if (e.counter == status.counter) {
+      if (!periodic && e.inferred) e = status;  // the late (reordered) frame wins over its stand-in
+      return;
+    }
+  // The mode the hand was in when it sent this status (firmware: periodic prev_mode = mode).
+  // If that is not where the last transition left it, transition frames were lost in between.
+  if (!transitions.empty() && transitions.back().mode != status.prev_mode && status.counter > transitions.back().counter) {
+    StatusEvent e = status;
+    e.prev_mode = transitions.back().mode;
+    e.mode = status.prev_mode;
+    e.reason = SG_REASON_PERIODIC;  // unknown
+    e.counter = periodic ? status.counter : status.counter - 1;
+    e.inferred = true;
+    if (e.counter > transitions.back().counter) transitions.push_back(e);
+  }
+  if (!periodic) transitions.push_back(status);
+}
 
 const std::vector<ScenarioSpec>& all_scenarios() {
   static const std::vector<ScenarioSpec> s = {
@@ -172,7 +200,7 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       const bool clean_hold = o.faults_seen == 0 && o.run_exit == 0;
       const StatusEvent* r = nullptr;
       for (const StatusEvent& e : o.transitions)
-        if (e.mode == SG_MODE_RELEASE && e.reason == SG_REASON_FAULT) {
+        if (is_fault_release(e)) {
           r = &e;
           break;
         }

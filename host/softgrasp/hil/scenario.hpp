@@ -86,12 +86,27 @@ inline constexpr double kPushRampS = 0.15;
 inline constexpr double kPushS = 0.3;
 
 /// One transition of the hand (hand_status_t with reason != periodic), time from the start.
+/// A transition frame can be lost on a lossy bus (can_drop_10pct); the periodic status then
+/// shows the new mode with a transition counter that moved on, and the transition is recorded
+/// as `inferred` (its reason unknown, its faults those of the periodic status).
 struct StatusEvent {
   double t_s = 0;
   int mode = 0, prev_mode = 0, reason = 0, counter = 0;
   uint32_t faults = 0;
   int fault_fingers = 0;
+  bool inferred = false;
 };
+
+/// A RELEASE caused by a fault: reported with reason FAULT, or inferred from a periodic
+/// status whose fault word holds a RELEASE-class fault (supervisor.c: with such a fault
+/// active, the only way into RELEASE is reason FAULT).
+bool is_fault_release(const StatusEvent& e);
+
+/// Appends a status message to a transition list: a non-periodic one is a transition (one per
+/// counter; it replaces an inferred one of the same counter). A status sent from a mode other
+/// than where the last transition left the hand, with a counter that moved on, means transition
+/// frames were lost: an inferred transition into that mode is recorded first.
+void record_status(std::vector<StatusEvent>& transitions, const StatusEvent& status, bool periodic);
 
 struct LoadStep {
   int step = 0;

@@ -253,6 +253,84 @@ static void can_drop_accepts_a_clean_hold_or_a_silence_release(void** state) {
   for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
   b.faults_seen |= SG_FAULT_FORCE_LIMIT;
   assert_false(judge(s, b, opts()).passed);
+  // The RELEASE frame itself lost on the lossy bus: the periodic status shows RELEASE with
+  // FT_SILENT and a counter that moved on; that is still the silence release.
+  Observation l = clean();
+  l.hub_received = 10000;
+  l.hub_dropped = 990;
+  l.run_exit = 1;
+  l.transitions.clear();
+  StatusEvent hold;
+  hold.t_s = 1.0, hold.mode = SG_MODE_HOLD, hold.prev_mode = SG_MODE_GRASP, hold.reason = SG_REASON_HOST_REQUEST, hold.counter = 4;
+  record_status(l.transitions, hold, false);
+  StatusEvent periodic = hold;
+  periodic.t_s = 3.25, periodic.mode = SG_MODE_RELEASE, periodic.prev_mode = SG_MODE_RELEASE, periodic.reason = SG_REASON_PERIODIC;
+  periodic.counter = 5, periodic.faults = SG_FAULT_FT_SILENT, periodic.fault_fingers = 1 << 2;
+  record_status(l.transitions, periodic, true);
+  StatusEvent idle = periodic;
+  idle.t_s = 3.7, idle.mode = SG_MODE_IDLE, idle.reason = SG_REASON_RELEASE_DONE, idle.counter = 6;
+  record_status(l.transitions, idle, false);
+  l.transitions_logged = 2;  // the log holds only what reached the bridge
+  l.faults_seen = SG_FAULT_FT_SILENT;
+  l.log_faults = SG_FAULT_FT_SILENT;
+  l.final_mode = SG_MODE_IDLE;
+  v = judge(s, l, opts());
+  for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  // Without a RELEASE-class fault in the periodic word, an inferred RELEASE is not a fault release.
+  l.transitions[1].faults = SG_FAULT_SETPOINT_STALE;
+  l.faults_seen = SG_FAULT_FT_SILENT;
+  assert_false(check_ok(judge(s, l, opts()), "RELEASE for FT_SILENT only"));
+}
+
+// record_status: one transition per counter, an inferred one only when the mode changed and
+// the counter moved on, and a late transition frame replaces its inferred stand-in.
+static void lost_transition_frames_are_inferred_from_periodic_status(void** state) {
+  (void)state;
+  std::vector<StatusEvent> tr;
+  StatusEvent e;
+  e.mode = SG_MODE_GRASP, e.prev_mode = SG_MODE_APPROACH, e.reason = SG_REASON_HOST_REQUEST, e.counter = 3;
+  record_status(tr, e, false);
+  record_status(tr, e, false);  // the same frame twice (the bridge re-published it)
+  assert_int_equal(tr.size(), 1);
+  StatusEvent p = e;
+  p.reason = SG_REASON_PERIODIC, p.prev_mode = p.mode;  // periodic: prev_mode = mode (supervisor.c)
+  record_status(tr, p, true);  // same mode, same counter: nothing new
+  assert_int_equal(tr.size(), 1);
+  p.counter = 4;
+  record_status(tr, p, true);  // counter moved on but mode unchanged (e.g. FAULTS_CLEARED lost): no mode transition
+  assert_int_equal(tr.size(), 1);
+  p.mode = p.prev_mode = SG_MODE_HOLD, p.counter = 5;
+  record_status(tr, p, true);
+  assert_int_equal(tr.size(), 2);
+  assert_true(tr[1].inferred);
+  assert_int_equal(tr[1].prev_mode, SG_MODE_GRASP);
+  assert_int_equal(tr[1].mode, SG_MODE_HOLD);
+  assert_false(is_fault_release(tr[1]));
+  StatusEvent late = p;
+  late.reason = SG_REASON_HOST_REQUEST, late.prev_mode = SG_MODE_GRASP;
+  record_status(tr, late, false);  // the transition frame arrives after all (reordered)
+  assert_int_equal(tr.size(), 2);
+  assert_false(tr[1].inferred);
+  assert_int_equal(tr[1].reason, SG_REASON_HOST_REQUEST);
+  StatusEvent rel = p;
+  rel.mode = SG_MODE_RELEASE, rel.reason = SG_REASON_FAULT, rel.counter = 6;
+  assert_true(is_fault_release(rel));
+  rel.reason = SG_REASON_STALE_RELEASE;
+  assert_false(is_fault_release(rel));
+  // The RELEASE frame (counter 6) lost and the next event a refusal sent from RELEASE
+  // (counter 7): the lost transition is inferred from the refusal's "from" mode.
+  StatusEvent refusal = p;
+  refusal.prev_mode = SG_MODE_RELEASE, refusal.mode = SG_MODE_RELEASE, refusal.reason = SG_REASON_REJECT_INVALID;
+  refusal.counter = 7, refusal.faults = SG_FAULT_FT_SILENT, refusal.fault_fingers = 1;
+  record_status(tr, refusal, false);
+  assert_int_equal(tr.size(), 4);
+  assert_true(tr[2].inferred);
+  assert_int_equal(tr[2].prev_mode, SG_MODE_HOLD);
+  assert_int_equal(tr[2].mode, SG_MODE_RELEASE);
+  assert_int_equal(tr[2].counter, 6);
+  assert_true(is_fault_release(tr[2]));
+  assert_false(tr[3].inferred);
+  assert_int_equal(tr[3].reason, SG_REASON_REJECT_INVALID);
 }
 
 static void push_beyond_wants_force_limiting(void** state) {
@@ -295,6 +373,7 @@ int main(void) {
       cmocka_unit_test(bridge_killed_wants_hold_kept_and_a_clean_release),
       cmocka_unit_test(setpoints_stop_wants_hold_then_release_on_time),
       cmocka_unit_test(can_drop_accepts_a_clean_hold_or_a_silence_release),
+      cmocka_unit_test(lost_transition_frames_are_inferred_from_periodic_status),
       cmocka_unit_test(push_beyond_wants_force_limiting),
       cmocka_unit_test(every_scenario_is_known_by_name),
   };
