@@ -17,6 +17,10 @@ static void enter(sg_ft_t *ft, sg_ft_phase_t ph, uint32_t now_ms) {
   ft->pending = false;
   ft->axis = 0;
   ft->part_mask = 0;
+  ft->cal_pass = 0;
+  ft->tries = 0;
+  ft->holdoff_ms = 0;
+  ft->row_bad = false;
   ft->data_mask = 0;
   ft->tare_n = 0;
   memset(ft->tare_acc, 0, sizeof ft->tare_acc);
@@ -44,6 +48,20 @@ void sg_ft_apply_calibration(const float M[6][6], uint32_t cpf, uint32_t cpt, co
     const uint32_t cpu = r < 3 ? cpf : cpt;
     w[r] = cpu ? acc / (float)cpu : 0.0f;
   }
+}
+
+/* The present start-up step's answer timeout: doubles with each re-send (ft_sensor.h). */
+static uint32_t step_timeout_ms(const sg_ft_t *ft, const sg_ft_cfg_t *cfg) {
+  const unsigned shift = ft->tries > 1u ? (ft->tries - 1u < SG_FT_MAX_TIMEOUT_SHIFT ? ft->tries - 1u : SG_FT_MAX_TIMEOUT_SHIFT) : 0u;
+  return (uint32_t)cfg->response_timeout_ms << shift;
+}
+
+/* A start-up step is answered: if it needed a re-send, an answer to the earlier request may
+ * still be on its way, and the next step's request waits it out. */
+static void step_done(sg_ft_t *ft, const sg_ft_cfg_t *cfg) {
+  ft->pending = false;
+  ft->holdoff_ms = ft->tries > 1u ? (uint16_t)step_timeout_ms(ft, cfg) : 0u;
+  ft->tries = 0;
 }
 
 static void request(sg_ft_t *ft, const sg_ft_cfg_t *cfg, uint8_t op, uint32_t now_ms, sg_can_frame_t *out) {
@@ -78,12 +96,17 @@ bool sg_ft_poll(sg_ft_t *ft, const sg_ft_cfg_t *cfg, uint32_t now_ms, sg_can_fra
     case SG_FT_CAL_ROWS:
     case SG_FT_COUNTS:
     case SG_FT_UNITS:
-      if (ft->pending && (uint32_t)(now_ms - ft->request_ms) < cfg->response_timeout_ms) return false;
+      if (ft->pending && (uint32_t)(now_ms - ft->request_ms) < step_timeout_ms(ft, cfg)) return false;
+      if (!ft->pending && ft->holdoff_ms && (uint32_t)(now_ms - ft->request_ms) < ft->holdoff_ms) return false;
+      ft->holdoff_ms = 0;
+      if (ft->pending) ft->n_retries++;
+      if (ft->tries < UINT8_MAX) ft->tries++;
       if (ft->phase == SG_FT_CAL_ROWS) {
         request(ft, cfg, SG_FT_OP_CAL_ROW, now_ms, out);
         out->dlc = 1;
         out->data[0] = ft->axis;
         ft->part_mask = 0;
+        ft->row_bad = false;
       } else {
         request(ft, cfg, ft->phase == SG_FT_COUNTS ? SG_FT_OP_COUNTS : SG_FT_OP_UNITS, now_ms, out);
       }
@@ -162,14 +185,31 @@ bool sg_ft_on_frame(sg_ft_t *ft, const sg_ft_cfg_t *cfg, const sg_can_frame_t *f
       const unsigned k = op - SG_FT_OP_CAL_ROW;
       const float a = be_float(d), b = be_float(d + 4);
       if (!isfinite(a) || !isfinite(b)) { fail_config(ft, now_ms); return true; }
-      ft->M[ft->axis][2 * k] = a;
-      ft->M[ft->axis][2 * k + 1] = b;
+      if (ft->cal_pass == 0) {
+        ft->M[ft->axis][2 * k] = a;
+        ft->M[ft->axis][2 * k + 1] = b;
+      } else if (memcmp(&ft->M[ft->axis][2 * k], &a, sizeof a) || memcmp(&ft->M[ft->axis][2 * k + 1], &b, sizeof b)) {
+        ft->row_bad = true; /* bitwise: the sensor sends the same floats every time */
+      }
       ft->part_mask |= (uint8_t)(1u << k);
       ft->last_heard_ms = now_ms;
       if (ft->part_mask == 7u) {
-        ft->pending = false;
         ft->part_mask = 0;
-        if (++ft->axis >= 6) enter(ft, SG_FT_COUNTS, now_ms);
+        step_done(ft, cfg);
+        if (ft->row_bad) { /* a row was taken for another: read the matrix again */
+          ft->row_bad = false;
+          if (++ft->n_cal_mismatch >= SG_FT_MAX_CAL_MISMATCH) { fail_config(ft, now_ms); return true; }
+          if (ft->holdoff_ms < cfg->response_timeout_ms) ft->holdoff_ms = cfg->response_timeout_ms;
+          ft->cal_pass = 0;
+          ft->axis = 0;
+        } else if (++ft->axis >= 6) {
+          ft->axis = 0;
+          if (ft->cal_pass++ == 1) {
+            const uint16_t h = ft->holdoff_ms;
+            enter(ft, SG_FT_COUNTS, now_ms);
+            ft->holdoff_ms = h;
+          }
+        }
       }
       return true;
     }
@@ -182,7 +222,7 @@ bool sg_ft_on_frame(sg_ft_t *ft, const sg_ft_cfg_t *cfg, const sg_can_frame_t *f
       ft->last_heard_ms = now_ms;
       if (ft->counts_per_force == 0 || ft->counts_per_torque == 0) fail_config(ft, now_ms);
       else enter(ft, SG_FT_UNITS, now_ms);
-      return true;
+      return true; /* a late second answer is another opcode than the next step's: harmless */
     case SG_FT_OP_UNITS:
       if (f->dlc == 0) return true;
       if (f->dlc != 2) { ft->n_malformed++; return true; }

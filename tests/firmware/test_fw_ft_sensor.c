@@ -46,7 +46,7 @@ static void startup_reads_calibration_counts_units_then_tares(void **state) {
   start(&fx);
   fx.sim.sg[2] = 100; /* a constant load during the tare */
   run_until_ready(&fx);
-  assert_int_equal(fx.requests[0x2], 6);  /* six rows */
+  assert_int_equal(fx.requests[0x2], 12); /* six rows, then the same six as a check */
   assert_int_equal(fx.requests[0x7], 1);
   assert_int_equal(fx.requests[0x8], 1);
   assert_int_equal(fx.requests[0x0], kCfg.tare_samples);
@@ -158,10 +158,10 @@ static void can_error_bit_resets_and_rereads_keeping_tare(void **state) {
   assert_int_equal(fx.requests[0xC], 1);
   assert_int_equal(fx.sim.resets, 1);
   for (int i = 0; i < 19; ++i) step(&fx);
-  assert_int_equal(fx.requests[0x2], 6); /* still waiting */
+  assert_int_equal(fx.requests[0x2], 12); /* still waiting */
   for (int i = 0; i < 30 && !sg_ft_ready(&fx.ft); ++i) step(&fx);
   assert_true(sg_ft_ready(&fx.ft));
-  assert_int_equal(fx.requests[0x2], 12);
+  assert_int_equal(fx.requests[0x2], 24);
   FW_ASSERT_NEAR(fx.ft.bias[0], bias0, 0); /* re-read, not re-tared */
 }
 
@@ -205,7 +205,9 @@ static void silent_sensor_detected_within_bound(void **state) {
   f2.sim.silent = true;
   for (int i = 0; i <= kCfg.silent_ms; ++i) step(&f2);
   assert_true(sg_ft_is_silent(&f2.ft, &kCfg, f2.now));
-  assert_true(f2.requests[0x2] >= 4); /* re-sent every response_timeout_ms */
+  /* re-sent with a doubling timeout: at 0, 5 and 5 + 10 = 15 ms (the next would be at 35 ms) */
+  assert_int_equal(f2.requests[0x2], 3);
+  assert_int_equal(f2.ft.n_retries, 2);
 }
 
 static void bad_configuration_fails_safe(void **state) {
@@ -227,6 +229,86 @@ static void bad_configuration_fails_safe(void **state) {
   assert_true(fx.ft.faults & SG_FAULT_CONFIG);
 }
 
+/* Polls once; returns true (and the request) when one was sent. */
+static bool poll_once(fixture_t *fx, sg_can_frame_t *rq) {
+  const bool sent = sg_ft_poll(&fx->ft, &kCfg, fx->now, rq);
+  if (sent) fx->requests[rq->id & 0xF]++;
+  return sent;
+}
+
+static void feed(fixture_t *fx, const sg_can_frame_t *rsp, int n) {
+  for (int i = 0; i < n; ++i) sg_ft_on_frame(&fx->ft, &kCfg, &rsp[i], fx->now);
+}
+
+/* Row 0's first request answered late, after its re-send: the answer to the re-send follows.
+ * Row answers carry no row index; without the hold-off the second answer would be stored as
+ * row 1 (every later row shifted by one). The hold-off drops it. */
+static void late_answer_to_a_resent_row_is_not_taken_for_the_next(void **state) {
+  (void)state;
+  fixture_t fx;
+  start(&fx);
+  sg_can_frame_t rq, first[3], second[3];
+  assert_true(poll_once(&fx, &rq));
+  assert_int_equal(sim_ft_answer(&fx.sim, &rq, first), 3);
+  fx.now += kCfg.response_timeout_ms;  /* no answer within the timeout */
+  assert_true(poll_once(&fx, &rq));     /* re-sent */
+  assert_int_equal(rq.data[0], 0);
+  assert_int_equal(sim_ft_answer(&fx.sim, &rq, second), 3);
+  fx.now += 1;
+  feed(&fx, first, 3);                  /* the late answer completes row 0 */
+  assert_int_equal(fx.ft.axis, 1);
+  assert_false(poll_once(&fx, &rq));    /* waits out the re-sent request's timeout (2 x 5 ms) */
+  feed(&fx, second, 3);                 /* dropped: no request outstanding */
+  assert_int_equal(fx.ft.n_unexpected, 3);
+  assert_int_equal(fx.ft.axis, 1);
+  fx.now += 2 * kCfg.response_timeout_ms;
+  run_until_ready(&fx);
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) FW_ASSERT_NEAR(fx.ft.M[r][c], fx.sim.M[r][c], 0);
+  assert_int_equal(fx.ft.n_cal_mismatch, 0);
+  assert_int_equal(fx.ft.n_retries, 1);
+}
+
+/* An answer later than any timeout still lands as the wrong row; the check pass sees it and
+ * the matrix is read again. */
+static void check_pass_catches_a_shifted_row(void **state) {
+  (void)state;
+  fixture_t fx;
+  start(&fx);
+  sg_can_frame_t rq, rsp[3], stale[3];
+  assert_true(poll_once(&fx, &rq));
+  sim_ft_answer(&fx.sim, &rq, stale); /* row 0's answer, kept back */
+  sim_ft_answer(&fx.sim, &rq, rsp);
+  feed(&fx, rsp, 3);                   /* row 0 read */
+  fx.now += 1;
+  assert_true(poll_once(&fx, &rq));
+  assert_int_equal(rq.data[0], 1);
+  feed(&fx, stale, 3);                 /* a duplicate of row 0 arrives while row 1 is asked for */
+  assert_int_equal(fx.ft.axis, 2);
+  FW_ASSERT_NEAR(fx.ft.M[1][0], fx.sim.M[0][0], 0); /* taken for row 1 */
+  fx.now += 1;
+  run_until_ready(&fx);
+  assert_int_equal(fx.ft.n_cal_mismatch, 1);
+  assert_int_equal(fx.requests[0x2], 2 + 4 + 2 + 12); /* rows 0-1, rows 2-5, the check up to the bad row 1, two full passes */
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c) FW_ASSERT_NEAR(fx.ft.M[r][c], fx.sim.M[r][c], 0);
+  assert_int_equal(fx.ft.faults, 0);
+}
+
+/* A sensor whose rows never read the same twice is a bad configuration, not a loop forever. */
+static void rows_that_never_agree_fail_the_sensor(void **state) {
+  (void)state;
+  fixture_t fx;
+  start(&fx);
+  for (int i = 0; i < 2000 && fx.ft.phase != SG_FT_FAILED; ++i) {
+    fx.sim.M[2][2] = 1000.0f + (float)i; /* changes between any two reads */
+    step(&fx);
+  }
+  assert_int_equal(fx.ft.phase, SG_FT_FAILED);
+  assert_true(fx.ft.faults & SG_FAULT_CONFIG);
+  assert_int_equal(fx.ft.n_cal_mismatch, SG_FT_MAX_CAL_MISMATCH);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(startup_reads_calibration_counts_units_then_tares),
@@ -238,6 +320,9 @@ int main(void) {
       cmocka_unit_test(fault_status_bits_discard_sample),
       cmocka_unit_test(silent_sensor_detected_within_bound),
       cmocka_unit_test(bad_configuration_fails_safe),
+      cmocka_unit_test(late_answer_to_a_resent_row_is_not_taken_for_the_next),
+      cmocka_unit_test(check_pass_catches_a_shifted_row),
+      cmocka_unit_test(rows_that_never_agree_fail_the_sensor),
   };
   return cmocka_run_group_tests_name("fw_ft_sensor", tests, NULL, NULL);
 }

@@ -168,6 +168,11 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
             std::to_string(held) + " of " + std::to_string(o.loads.size()) + fmt(", max displacement %.2f mm", o.max_displacement_m * 1e3) +
                 fmt(", max rotation %.3f rad", o.max_rotation_rad));
       if (o.have_hold_means) {
+        double worst_sensor = 0;
+        for (int f = 0; f < o.k; ++f)
+          if (o.hold_fn_true_N[f] > 0) worst_sensor = std::max(worst_sensor, std::fabs(o.hold_fn_meas_N[f] - o.hold_fn_true_N[f]) / o.hold_fn_true_N[f]);
+        c.add("the F/T sensors read the true normal force in the unloaded hold", worst_sensor <= opt.sensor_tol,
+              fmt("worst |F/T - true| / true %.1f %%", 100 * worst_sensor) + fmt(", tolerance %.0f %%", 100 * opt.sensor_tol));
         double worst = 0, worst_true = 0;
         for (int f = 0; f < o.k; ++f) {
           const double want = o.commanded_fn_N[f] > 0 ? o.commanded_fn_N[f] : o.planned_fn_N[f];

@@ -169,7 +169,11 @@ struct Observation {
 struct JudgeOptions {
   bool timing_asserts = true;     // the failsafe time windows (false under QEMU and in tests)
   double held_displacement_m = 2e-3, held_rotation_rad = 0.05;  // as softgrasp sim --hold
-  double force_tol = 0.35;        // |measured - planned| / planned in the unloaded hold (nominal)
+  double force_tol = 0.15;        // |measured - commanded| / commanded in the unloaded hold (nominal)
+  // |F/T - true| / true normal force in the unloaded hold: the sensor's noise (2 counts) and
+  // the projection on the setpoint normal (a few degrees off the true one) are ~2 %; a wrong
+  // calibration matrix or frame shows as 25-40 %.
+  double sensor_tol = 0.10;
 };
 
 struct Check {

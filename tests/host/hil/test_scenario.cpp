@@ -105,10 +105,19 @@ static void nominal_passes_and_each_miss_fails_its_check(void** state) {
   assert_false(check_ok(v, "damage limit"));
 
   a = o;
-  a.hold_fn_meas_N[1] = 2.6 * 1.4;  // 40 % off, tolerance 35 %
+  a.hold_fn_meas_N[1] = 2.6 * 1.16;  // 16 % off, tolerance 15 %
   assert_false(check_ok(judge(s, a, opts()), "measured normal forces near the commanded"));
-  a.hold_fn_meas_N[1] = 2.6 * 1.3;
+  a.hold_fn_meas_N[1] = 2.6 * 1.14;
   assert_true(check_ok(judge(s, a, opts()), "measured normal forces near the commanded"));
+
+  // The sensor against the truth: 2.55 N true; 10 % tolerance -> [2.295, 2.805] N.
+  a = o;
+  a.hold_fn_meas_N[2] = 2.28;
+  assert_false(check_ok(judge(s, a, opts()), "F/T sensors read the true"));
+  a.hold_fn_meas_N[2] = 2.31;
+  assert_true(check_ok(judge(s, a, opts()), "F/T sensors read the true"));
+  a.hold_fn_true_N[2] = 3.6;  // 2.31 vs 3.6 N: the 36 % gap of a mis-read calibration matrix
+  assert_false(judge(s, a, opts()).passed);
 
   a = o;
   a.have_plant = false;  // no ground truth: the damage check cannot pass

@@ -13,8 +13,14 @@
  * Status bits acted on: 14 (CAN bus error) -> reset (0xC), wait, re-read calibration (tare kept);
  * 0 (sensor watchdog reset) -> re-read calibration; 1-8, 11, 12, or 15 alone -> sample
  * discarded, FT_ERROR.
- * Start-up: calibration rows 0..5, counts, units, tare, then RUN. Every request is answered
- * within cfg.response_timeout_ms or re-sent; a sensor is silent when no valid answer (RUN: no
+ * Start-up: calibration rows 0..5, the same rows again as a check, counts, units, tare, then
+ * RUN. Every start-up request is answered within its timeout or re-sent; the timeout starts at
+ * cfg.response_timeout_ms and doubles with each re-send (up to 8x). A row answer carries no row
+ * index, so the late answer to a re-sent request would be taken for the next row: after a step
+ * that needed a re-send the next request waits out the timeout (answers meanwhile are dropped),
+ * and the check pass catches what still slips through (a mismatch re-reads the matrix;
+ * SG_FT_MAX_CAL_MISMATCH of them fail the sensor as a bad configuration).
+ * A sensor is silent when no valid answer (RUN: no
  * complete sample) arrived for cfg.silent_ms: sg_ft_is_silent(), detection bound silent_ms + 1 tick.
  * The two data frames may arrive in either order; a request left incomplete when the next one
  * is due counts as missed. Frames with a wrong DLC count as malformed and change nothing.
@@ -46,6 +52,8 @@
 #define SG_FT_STATUS_ANY_ERROR (1u << 15)
 #define SG_FT_UNIT_FORCE_N 2u
 #define SG_FT_UNIT_TORQUE_NM 3u
+#define SG_FT_MAX_CAL_MISMATCH 8u   /* check-pass mismatches before the sensor is failed */
+#define SG_FT_MAX_TIMEOUT_SHIFT 3u  /* the start-up timeout doubles up to 2^3 x the configured one */
 
 typedef struct sg_ft_cfg {
   uint8_t base_id;              /**< 0..0x7F: IDs (base_id << 4) | op */
@@ -63,6 +71,10 @@ typedef enum sg_ft_phase {
 typedef struct sg_ft {
   sg_ft_phase_t phase;
   uint8_t axis, part_mask;     /**< calibration row being read, parts received (bit k: ID|2+k) */
+  uint8_t cal_pass;            /**< 0: reading the rows, 1: reading them again to check */
+  uint8_t tries;               /**< requests sent for the present start-up step */
+  uint16_t holdoff_ms;         /**< no start-up request until request_ms + this (drains late answers) */
+  bool row_bad;                /**< the check pass saw a part that differs from the row read */
   float M[6][6];               /**< calibration matrix */
   uint32_t counts_per_force, counts_per_torque;
   bool pending;                /**< a request is outstanding */
@@ -78,6 +90,8 @@ typedef struct sg_ft {
   bool fresh;                  /**< a new wrench since the consumer last cleared it */
   uint32_t faults;             /**< SG_FAULT_FT_* / SG_FAULT_CONFIG raised (the supervisor latches) */
   uint32_t n_samples, n_malformed, n_unexpected, n_missed, n_resets;
+  uint32_t n_retries;          /**< start-up requests re-sent after a timeout */
+  uint32_t n_cal_mismatch;     /**< check passes that disagreed with the rows read */
 } sg_ft_t;
 
 void sg_ft_init(sg_ft_t *ft, uint32_t now_ms);
