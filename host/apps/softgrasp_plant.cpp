@@ -308,6 +308,10 @@ int main(int argc, char** argv) {
 
     // 1. Servo lines: the simulator to the bytes' arrival, then the servos answer.
     std::array<std::vector<uint8_t>, kFingers> got;
+    // Each line and each frame is stamped when it is read, not when ppoll returned: a physics
+    // step between the two (hundreds of us) would date a COMMAND before the setpoint that it
+    // commits, and the latency would count the next COMMAND, 10 ms later (timing_stats.hpp).
+    std::array<int64_t, kFingers> got_wall{}, got_mono{};
     bool any = false;
     for (int f = 0; f < kFingers; ++f) {
       if (pr <= 0 || line_hup[f]) continue;
@@ -319,7 +323,11 @@ int main(int argc, char** argv) {
             got[static_cast<size_t>(f)].insert(got[static_cast<size_t>(f)].end(), buf, buf + n);
             continue;
           }
-          if (n < 0 && (errno == EAGAIN || errno == EINTR)) break;
+          if (n < 0 && (errno == EAGAIN || errno == EINTR)) {
+            got_wall[static_cast<size_t>(f)] = comm::utime_now();
+            got_mono[static_cast<size_t>(f)] = comm::monotonic_us();
+            break;
+          }
           // EIO / end of file: the firmware closed its side of the pty.
           line_hup[f] = true;
           log_line("servo line " + servo_paths[static_cast<size_t>(f)] + " closed by its peer; no longer read");
@@ -336,7 +344,9 @@ int main(int argc, char** argv) {
       for (int f = 0; f < kFingers; ++f) {
         auto& g = got[static_cast<size_t>(f)];
         if (g.empty()) continue;
-        for (TimedReply& r : plant_servo_bytes(*model, data, f, g.data(), g.size(), plant_t(now), wall, now))
+        const size_t fi = static_cast<size_t>(f);
+        const int64_t w = got_wall[fi] ? got_wall[fi] : wall, mo = got_mono[fi] ? got_mono[fi] : now;
+        for (TimedReply& r : plant_servo_bytes(*model, data, f, g.data(), g.size(), plant_t(now), w, mo))
           out[static_cast<size_t>(f)].push_back(OutBytes{r.send_at_s, std::move(r.bytes), 0});
       }
       flush_lines(now);
@@ -361,7 +371,7 @@ int main(int argc, char** argv) {
           stepped = true;
         }
         can_out.clear();
-        plant_can_frame(*model, data, f, wall, now, can_out);
+        plant_can_frame(*model, data, f, comm::utime_now(), comm::monotonic_us(), can_out);
         for (const CanFrame& r : can_out)
           if (bus->send(r, 0) != CanStatus::kOk) ++can_send_fail;
       }
