@@ -78,6 +78,11 @@ static void comm_error(sg_dxl_bus_t *bus, const sg_dxl_bus_cfg_t *cfg, uint8_t s
 
 static void on_status(sg_dxl_bus_t *bus, const sg_dxl_bus_cfg_t *cfg, const sg_dxl_status_t *st) {
   if (bus->await == SG_DXL_AWAIT_NONE || st->id != cfg->ids[bus->await_servo]) {
+    /* One of our servos answering after its read timed out: the timeout already counted it
+     * (SERVO_TIMEOUT); as a comm error it would count twice, and a late scheduler tick would
+     * turn into SERVO_COMM on every bus at once. Another ID is a wiring / ID conflict. */
+    for (unsigned i = 0; i < SG_DXL_SERVOS; ++i)
+      if (st->id == cfg->ids[i]) { bus->n_late++; return; }
     bus->n_unexpected++;
     if (bus->await != SG_DXL_AWAIT_NONE) comm_error(bus, cfg, bus->await_servo);
     return;

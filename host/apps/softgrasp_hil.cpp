@@ -24,6 +24,7 @@
 
 #include "softgrasp/can/can_bus.hpp"
 #include "softgrasp/can/sim_bus.hpp"
+#include "softgrasp/comm/hand_text.hpp"
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/hil/chain.hpp"
 #include "softgrasp/hil/process.hpp"
@@ -310,7 +311,7 @@ int main(int argc, char** argv) {
           break;
         }
         out("scenario " + s->name + ": attempt " + std::to_string(attempt + 1) + " failed through a timing fault (" +
-            r.verdict.outcome + "): run again\n");
+            (r.error.empty() ? comm::fault_names(r.obs.faults_seen & timing_bits) : r.error) + "; " + r.verdict.outcome + "): run again\n");
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());

@@ -222,12 +222,42 @@ static void error_bits_and_corrupted_replies(void **state) {
   assert_int_equal(f2.bus.await, SG_DXL_AWAIT_WRITE);
 }
 
+/* The plant (or a UART) answers a read after its timeout: the late reply arrives while the
+ * next servo's reply is awaited. It is a timing symptom already counted as a timeout, not a
+ * corrupted line: fault_count of them in a row must not raise SERVO_COMM. */
+static void late_replies_of_our_servos_are_not_comm_errors(void **state) {
+  (void)state;
+  fixture_t fx;
+  start(&fx);
+  for (int i = 0; i < 9; ++i) step(&fx, true, NULL, NULL);
+  assert_int_equal(fx.bus.faults, 0);
+  const uint16_t z[3] = {512, 512, 512};
+  for (int k = 0; k < 2 * (int)kBus.fault_count; ++k) {
+    uint8_t tx[SG_DXL_TX_MAX], reply[64];
+    size_t n;
+    do { n = sg_dxl_bus_tick(&fx.bus, &kBus, fx.now++, true, z, z, tx, sizeof tx); } while (!n);
+    const size_t r = sim_bus_feed(&fx.sim, tx, n, reply); /* answer kept back */
+    assert_true(r > 0);
+    fx.now += kBus.reply_timeout_ms;                       /* the read times out ... */
+    do { n = sg_dxl_bus_tick(&fx.bus, &kBus, fx.now++, true, z, z, tx, sizeof tx); } while (!n);
+    sg_dxl_bus_rx(&fx.bus, &kBus, reply, r);               /* ... and its reply comes during the next */
+    uint8_t r2[64];
+    sg_dxl_bus_rx(&fx.bus, &kBus, r2, sim_bus_feed(&fx.sim, tx, n, r2)); /* which is answered in time */
+  }
+  assert_int_equal(fx.bus.n_late, 2 * kBus.fault_count);
+  assert_int_equal(fx.bus.n_unexpected, 0);
+  assert_false(fx.bus.faults & SG_FAULT_SERVO_COMM);
+  assert_false(fx.bus.faults & SG_FAULT_SERVO_TIMEOUT); /* each servo answered in time in between */
+  assert_int_equal(fx.bus.n_timeouts, 2 * kBus.fault_count);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(packets_match_manual_examples),
       cmocka_unit_test(parser_valid_corrupted_truncated_noisy),
       cmocka_unit_test(startup_then_sync_write_and_round_robin_reads),
       cmocka_unit_test(timeouts_raise_fault_after_count),
+      cmocka_unit_test(late_replies_of_our_servos_are_not_comm_errors),
       cmocka_unit_test(bus_waits_for_reply_until_deadline),
       cmocka_unit_test(error_bits_and_corrupted_replies),
   };

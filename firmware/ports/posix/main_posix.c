@@ -57,6 +57,10 @@ int main(int argc, char **argv) {
   static sg_hand_t hand;
   sg_hand_default_config(&cfg);
   cfg.overrun_ms = 20; /* a desktop scheduler is no RTOS: only gross lateness is an overrun */
+  /* The servo replies come from a process on the same desktop kernel through a pty (a
+   * workqueue hop): 1 ms (the AX-12A at 1 Mbps answers in ~0.1 ms) is missed whenever a tick
+   * or the plant's poll is late. 3 ms still reads each joint at >= 110 Hz when every reply is late. */
+  for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) cfg.finger[f].bus.reply_timeout_ms = 3;
   struct timespec t0, next;
   clock_gettime(CLOCK_MONOTONIC, &t0);
   next = t0;

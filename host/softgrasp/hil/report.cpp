@@ -166,8 +166,8 @@ nlohmann::json scenario_json(const ScenarioResult& r) {
   j["loads"] = loads;
   nlohmann::json tr = nlohmann::json::array();
   for (const StatusEvent& e : o.transitions)
-    tr.push_back({{"t_s", e.t_s}, {"mode", comm::mode_name(e.mode)}, {"from", comm::mode_name(e.prev_mode)}, {"reason", comm::reason_name(e.reason)},
-                  {"faults", comm::fault_names(e.faults)}, {"fault_fingers", e.fault_fingers}, {"counter", e.counter}});
+    tr.push_back({{"t_s", e.t_s}, {"mode", comm::mode_name(e.mode)}, {"from", comm::mode_name(e.prev_mode)}, {"reason", e.inferred ? std::string("unknown: frame lost, inferred from the next status") : comm::reason_name(e.reason)},
+                  {"faults", comm::fault_names(e.faults)}, {"fault_fingers", e.fault_fingers}, {"counter", e.counter}, {"inferred", e.inferred}});
   j["transitions"] = tr;
   j["faults_seen"] = comm::fault_names(o.faults_seen);
   j["run"] = {{"exit", o.run_exit}, {"message", o.run_message}};

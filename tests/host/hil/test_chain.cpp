@@ -126,9 +126,11 @@ static void every_scenario_runs_on_the_real_chain(void** state) {
   const std::string plan = demo_plan();
   const std::string dir = scratch() + "/hil";
   std::string out, err;
+  // --retries 2: a scenario failed by a stall of the (virtual) machine itself - LOOP_OVERRUN,
+  // servo or sensor timeouts; about one 6 s run in ten here - gets two more attempts.
   const int rc = run({kHil, "--plan", plan, "--out", dir, "--loads", "2", "--fault-loads", "1", "--no-plots", "--no-timing-asserts",
-                      "--timeout", "40"},
-                     &out, &err, 240);
+                      "--timeout", "40", "--retries", "2"},
+                     &out, &err, 300);
   std::fprintf(stderr, "---- softgrasp-hil ----\n%s%s", out.c_str(), err.c_str());
   assert_int_equal(rc, 0);
   const size_t last = out.rfind("hil: ");
@@ -156,13 +158,14 @@ static void every_scenario_runs_on_the_real_chain(void** state) {
   assert_true(has_transition(*nom, "HOLD", "host request", ""));
   assert_true(has_transition(*nom, "IDLE", "release done", ""));
   assert_string_equal((*nom)["faults_seen"].get<std::string>().c_str(), "none");
-  // The hand's measured force within the nominal tolerance of the commanded one (the plan's x 2)
-  // in the unloaded hold.
+  // The hand's measured force within the nominal tolerance (15 %) of the commanded one (the
+  // plan's x 2) in the unloaded hold, and the F/T within 10 % of the plant's true force.
   for (const nlohmann::json& c : (*nom)["contacts"]) {
     const double planned = c["planned_normal_force_N"].get<double>(), commanded = c["commanded_normal_force_N"].get<double>();
     SG_ASSERT_NEAR(commanded, 2.0 * planned, 1e-12);
-    const double measured = c["measured_normal_force_N"].get<double>();
-    assert_true(std::fabs(measured - commanded) <= 0.35 * commanded);
+    const double measured = c["measured_normal_force_N"].get<double>(), truth = c["true_normal_force_N"].get<double>();
+    SG_ASSERT_TRUE_MSG(std::fabs(measured - commanded) <= 0.15 * commanded, "measured %.3f N, commanded %.3f N", measured, commanded);
+    SG_ASSERT_TRUE_MSG(std::fabs(measured - truth) <= 0.10 * truth, "F/T %.3f N, true %.3f N", measured, truth);
   }
   assert_true(has_transition(*scenario(rep, "ft_silent"), "RELEASE", "fault", "FT_SILENT"));
   assert_true(has_transition(*scenario(rep, "servo_overload"), "RELEASE", "fault", "SERVO_ERROR"));

@@ -11,8 +11,9 @@
  * A reply not complete within cfg.reply_timeout_ms is a timeout; cfg.fault_count consecutive
  * timeouts of a servo raise SG_FAULT_SERVO_TIMEOUT; status error bits input voltage,
  * overheating and overload raise SG_FAULT_SERVO_ERROR; cfg.fault_count consecutive corrupted
- * replies on the bus (checksum, length, wrong ID) or checksum/instruction error bits raise
- * SG_FAULT_SERVO_COMM. Start-up per servo: write return delay 0 (addr 5), torque enable (24).
+ * replies on the bus (checksum, length, an ID not on this bus) or checksum/instruction error
+ * bits raise SG_FAULT_SERVO_COMM. A reply of one of the bus's own servos that is not the one
+ * awaited is late (its read timed out and was counted so): ignored, counted in n_late. Start-up per servo: write return delay 0 (addr 5), torque enable (24).
  */
 #ifndef SOFTGRASP_FW_DYNAMIXEL_H
 #define SOFTGRASP_FW_DYNAMIXEL_H
@@ -119,6 +120,7 @@ typedef struct sg_dxl_bus {
   sg_dxl_servo_state_t servo[SG_DXL_SERVOS];
   uint32_t faults;           /**< SG_FAULT_SERVO_* raised (the supervisor latches) */
   uint32_t n_tx, n_replies, n_timeouts, n_bad_checksum, n_bad_length, n_unexpected, n_error_bits;
+  uint32_t n_late;           /**< replies of our servos after their read timed out (ignored) */
 } sg_dxl_bus_t;
 
 void sg_dxl_bus_init(sg_dxl_bus_t *bus);
