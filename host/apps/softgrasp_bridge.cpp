@@ -1,5 +1,5 @@
 // softgrasp-bridge --can URL [--lcm-url URL] [--hand-silent-ms MS] [--host-timeout-ms MS]
-//                  [--duration S] [--quiet]
+//                  [--refresh-ms MS] [--duration S] [--quiet]
 // Carries the host's LCM messages onto the hand's CAN bus and the hand's telemetry back
 // (host/softgrasp/comm/bridge.hpp). Runs until SIGINT/SIGTERM (or --duration); says on stderr
 // what happened (hand silent, bus down and back, malformed input, host gone quiet) and keeps
@@ -34,13 +34,15 @@ int main(int argc, char** argv) {
   using namespace softgrasp;
   CLI::App app{"softgrasp-bridge: LCM <-> CAN between the host planner and the hand"};
   std::string can_url, lcm_url = channels::kDefaultUrl;
-  int silent_ms = 350, host_ms = 250;
+  int silent_ms = 350, host_ms = 250, refresh_ms = 1000 / static_cast<int>(SG_NOMINAL_SETPOINT_HZ);
   double duration_s = 0;
   bool quiet = false;
   app.add_option("--can", can_url, "the hand's CAN bus: sim:NAME, slcan:DEVICE[@BITRATE] or socketcan:IFACE")->required();
   app.add_option("--lcm-url", lcm_url, "LCM provider (default udpm://239.255.76.67:7667?ttl=0)");
   app.add_option("--hand-silent-ms", silent_ms, "report the hand silent after this long without HAND_HB (default 350)")->check(CLI::Range(50, 60000));
   app.add_option("--host-timeout-ms", host_ms, "stop refreshing COMMAND this long after the last hand_command_t (default 250)")->check(CLI::Range(20, 60000));
+  app.add_option("--refresh-ms", refresh_ms, "repeat COMMAND and the setpoints this often while the host is active (default 10; keep it well "
+                 "under the hand's 100 ms stale bound)")->check(CLI::Range(1, 1000));
   app.add_option("--duration", duration_s, "stop after this many seconds (default: run until a signal)")->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet, "only problems on stderr, not every transition");
   return tool::run_tool("softgrasp-bridge", app, argc, argv, [&] {
@@ -51,6 +53,7 @@ int main(int argc, char** argv) {
     comm::BridgeConfig cfg;
     cfg.hand_silent_us = silent_ms * 1000LL;
     cfg.host_timeout_us = host_ms * 1000LL;
+    cfg.refresh_us = refresh_ms * 1000LL;
     comm::Bridge bridge(
         *lcm, std::move(bus), [can_url]() { return open_can_bus(can_url); }, cfg,
         [quiet](const std::string& s) {

@@ -101,6 +101,11 @@ int main(void) {
   cfg.tlm_period_ms = 100;
   cfg.status_period_ms = 100;
   cfg.overrun_ms = 50;             /* emulator wall-clock jitter (qemu-notes.md: +-3-30 %) */
+  /* The host refreshes COMMAND every 40 ms on this link (hil/qemu_target.hpp), not 10 ms: the
+   * stale bounds keep the POSIX build's ratio to the period (HOLD after ~7 periods, RELEASE
+   * after 5x that) rather than its 100 ms, which would be 2.5 periods here. */
+  cfg.sup.stale_hold_ms = 300;
+  cfg.sup.stale_release_ms = 1500;
   for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) {
     cfg.finger[f].bus.reply_timeout_ms = 20;
     cfg.finger[f].ft.response_timeout_ms = 50;

@@ -15,7 +15,6 @@ extern "C" {  // the firmware headers are plain C without C++ guards
 namespace softgrasp::comm {
 namespace {
 
-constexpr int64_t kRefreshUs = 1000000 / SG_NOMINAL_SETPOINT_HZ;
 constexpr int64_t kHbUs = 1000000 / SG_NOMINAL_HB_HZ;
 constexpr int64_t kGainsUs = 1000000 / SG_NOMINAL_GAINS_HZ;
 constexpr unsigned kAllFingers = (1u << SG_NUM_FINGERS) - 1u;
@@ -164,7 +163,7 @@ void Bridge::on_command(const hand_command_t& c) {
   if (gains_dirty_) send_gains();
   send_setpoints_and_command(first_of_seq);
   last_oneshot_seq_ = c.seq;
-  next_refresh_us_ = now_ + kRefreshUs;
+  next_refresh_us_ = now_ + cfg_.refresh_us;
 }
 
 void Bridge::on_setpoints(const hand_setpoints_t& s) {
@@ -392,8 +391,8 @@ void Bridge::publish_status() {
 }
 
 int64_t Bridge::next_deadline_us(int64_t now_us) const {
-  int64_t d = kRefreshUs;
-  for (int64_t t : {next_hb_us_, host_active_ ? next_refresh_us_ : now_us + kRefreshUs, next_status_us_})
+  int64_t d = cfg_.refresh_us;
+  for (int64_t t : {next_hb_us_, host_active_ ? next_refresh_us_ : now_us + cfg_.refresh_us, next_status_us_})
     d = std::min(d, t - now_us);
   return d < 0 ? 0 : d;
 }
@@ -455,7 +454,7 @@ void Bridge::step(int64_t now_us) {
   if (host_active_ && now_us >= next_refresh_us_) {
     if (gains_dirty_ || (cmd_.send_gains && now_us >= next_gains_us_)) send_gains();
     send_setpoints_and_command(false);
-    next_refresh_us_ = std::max(next_refresh_us_ + kRefreshUs, now_us - kRefreshUs + 1);
+    next_refresh_us_ = std::max(next_refresh_us_ + cfg_.refresh_us, now_us - cfg_.refresh_us + 1);
   }
   if (bus_ && now_us >= next_hb_us_) {
     CanFrame f{};

@@ -43,6 +43,10 @@ namespace softgrasp::comm {
 struct BridgeConfig {
   int64_t hand_silent_us = 350000;   // 3.5 heartbeat periods at SG_NOMINAL_HB_HZ
   int64_t host_timeout_us = 250000;  // stop repeating COMMAND this long after the last hand_command_t
+  // COMMAND (with the setpoints) is repeated this often while the host is active: the hand's
+  // nominal 100 Hz; a slower link (the QEMU target's USART-carried CAN) takes a longer period,
+  // kept well inside the firmware's stale bound.
+  int64_t refresh_us = 1000000 / SG_NOMINAL_SETPOINT_HZ;
   int64_t status_period_us = 1000000;  // bridge_status_t period
   int64_t reopen_period_us = 1000000;  // retry a bus that went down
   int send_timeout_ms = 2;           // per frame; a full bus drops the frame (counted)

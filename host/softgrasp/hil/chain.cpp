@@ -446,7 +446,8 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
       if (!plant.wait_for_line("softgrasp-plant ready", 20.0))
         throw std::runtime_error("softgrasp-plant did not get ready (" + (plant.alive() ? std::string("no ready line in 20 s") : "exit " + std::to_string(plant.status())) +
                                  "): " + plant.err());
-      bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + can_dir + "/" + bus, "--lcm-url", cfg.lcm_url}, res.dir + "/bridge.out",
+      const std::string refresh_ms = std::to_string(std::lround(1e3 * target->setpoint_period_s()));
+      bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + can_dir + "/" + bus, "--lcm-url", cfg.lcm_url, "--refresh-ms", refresh_ms}, res.dir + "/bridge.out",
                    res.dir + "/bridge.err", "softgrasp-bridge");
       logger.start({bin + "/softgrasp", "log", lcm_log, "--lcm-url", cfg.lcm_url}, res.dir + "/log.out", res.dir + "/log.err", "softgrasp log");
 
@@ -531,6 +532,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
         ro.kd_pos_Ns_per_m = cfg.gains[3];
       }
       ro.tare = false;
+      ro.publish_hz = std::min(ro.publish_hz, 1.0 / target->setpoint_period_s());
       if (spec.kind == ScenarioKind::kSetpointsStop) ro.hand_timeout_s = 6.0;  // the host itself goes quiet for ~2.5 s
       comm::PlanRunner runner(*lcm, run_plan, ro, [&](const std::string& s) { run_txt << s << "\n"; });
       const int64_t deadline = t0 + static_cast<int64_t>(cfg.scenario_timeout_s * 1e6);
@@ -725,7 +727,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
             if (t >= sc.bridge_restart_at) {
               ++bridge_gen;
               const std::string tag = res.dir + "/bridge" + std::to_string(bridge_gen);
-              bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + can_dir + "/" + bus, "--lcm-url", cfg.lcm_url}, tag + ".out", tag + ".err",
+              bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + can_dir + "/" + bus, "--lcm-url", cfg.lcm_url, "--refresh-ms", refresh_ms}, tag + ".out", tag + ".err",
                            "softgrasp-bridge");
               sc.bridge_down = false;
               sc.bridge_restarted_t = t;

@@ -32,6 +32,10 @@ class FirmwareTarget {
   virtual std::string name() const = 0;
   /// Timing assertions apply (false under QEMU: its wall clock is emulated, qemu-notes.md).
   virtual bool timing_is_real() const = 0;
+  /// How often the host should send COMMAND with the setpoints [s]: the hand's nominal 10 ms, or
+  /// longer when the link carries fewer frames (QEMU's USART-carried CAN, ~1000 frames/s at
+  /// best); the bridge's refresh and the runner's publish rate follow it.
+  virtual double setpoint_period_s() const { return 0.01; }
 };
 
 /// build/bin/softgrasp_fw_posix --can DIR/fw.sock HUB --ptys (helper "hil").

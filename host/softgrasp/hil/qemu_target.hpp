@@ -61,6 +61,9 @@ class QemuTarget final : public FirmwareTarget {
   void stop() override;
   std::string name() const override { return "qemu"; }
   bool timing_is_real() const override { return false; }
+  /// 25 Hz: COMMAND and six setpoint frames per period fit the USART link's ~20 KiB/s with
+  /// the F/T answers (port_qemu.c widens the stale bounds to match).
+  double setpoint_period_s() const override { return 0.04; }
 
   CanSerialRelayStats relay_stats() const;
   std::vector<ServoLineStats> servo_stats() const;
