@@ -295,23 +295,19 @@ int main(int argc, char** argv) {
   for (const ScenarioSpec* s : chosen) {
     out("scenario " + s->name + ": " + s->fault + "; expected: " + s->expected + "\n");
     try {
-      // A POSIX process on a shared desktop kernel is no RTOS: a tick that comes late (the
-      // firmware's LOOP_OVERRUN), a servo reply the plant sent a few ms late (SERVO_TIMEOUT), a
-      // sensor answer lost that way (FT_SILENT, when the scenario does not cause it) or a process
-      // that did not start in time say nothing about the chain's logic. Such a failure is run
-      // again (--retries); the verdict is the last attempt's, and the earlier ones are printed.
+      // A failure through a stall of the machine (hil/scenario.hpp: failed_through_timing) says
+      // nothing about the chain's logic: run again (--retries); the verdict is the last
+      // attempt's, and the earlier ones are printed.
       for (int attempt = 0;; ++attempt) {
         ScenarioResult r = run_scenario(*s, hp, cfg);
-        uint32_t timing_bits = SG_FAULT_LOOP_OVERRUN | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM;  // COMM: a reply cut by a late poll
-        if (s->name != "ft_silent" && s->name != "can_drop_10pct") timing_bits |= SG_FAULT_FT_SILENT;
-        const bool timing_failure = !r.verdict.passed && (!r.error.empty() || (r.obs.faults_seen & timing_bits) != 0);
+        const bool timing_failure = failed_through_timing(*s, r.verdict, r.obs, r.error);
         if (r.verdict.passed || !timing_failure || attempt >= retries) {
           if (attempt > 0) r.verdict.outcome += " [attempt " + std::to_string(attempt + 1) + "]";
           results.push_back(std::move(r));
           break;
         }
         out("scenario " + s->name + ": attempt " + std::to_string(attempt + 1) + " failed through a timing fault (" +
-            (r.error.empty() ? comm::fault_names(r.obs.faults_seen & timing_bits) : r.error) + "; " + r.verdict.outcome + "): run again\n");
+            (r.error.empty() ? comm::fault_names(r.obs.faults_seen & timing_fault_bits(*s)) : r.error) + "; " + r.verdict.outcome + "): run again\n");
       }
     } catch (const std::exception& e) {
       std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());

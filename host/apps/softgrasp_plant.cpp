@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "tool_main.hpp"
 #include "softgrasp/can/can_bus.hpp"
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
@@ -44,9 +45,6 @@ using namespace softgrasp;
 using namespace softgrasp::plant;
 
 namespace {
-
-volatile sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
 
 bool g_quiet = false;
 void log_line(const std::string& s) {
@@ -222,11 +220,7 @@ int main(int argc, char** argv) {
   lcm->subscribe(channels::kPlantCommand, &LcmIn::on_raw, &in);
   lcm->subscribe(channels::kSetpoints, &LcmIn::on_raw, &in);
 
-  struct sigaction sa{};
-  sa.sa_handler = on_signal;  // no SA_RESTART: ppoll returns at once
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  signal(SIGPIPE, SIG_IGN);
+  tool::install_stop_handlers();  // no SA_RESTART: ppoll returns at once
 
   std::printf("softgrasp-plant ready\n");
   std::fflush(stdout);
@@ -281,7 +275,7 @@ int main(int argc, char** argv) {
   };
 
   int64_t end_us = duration_s > 0 ? t0 + static_cast<int64_t>(duration_s * 1e6) : 0;
-  while (!g_stop && !in.quit) {
+  while (!tool::stop_requested() && !in.quit) {
     int64_t now = comm::monotonic_us();
     if (end_us && now >= end_us) break;
     // Sleep until the next tick, state message or due reply.

@@ -142,6 +142,17 @@ std::string scenario_names() {
   return n;
 }
 
+uint32_t timing_fault_bits(const ScenarioSpec& spec) {
+  uint32_t bits = SG_FAULT_LOOP_OVERRUN | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM;
+  if (spec.kind != ScenarioKind::kFtSilent && spec.kind != ScenarioKind::kCanDrop) bits |= SG_FAULT_FT_SILENT;
+  return bits;
+}
+
+bool failed_through_timing(const ScenarioSpec& spec, const Verdict& v, const Observation& o, const std::string& chain_error) {
+  if (v.passed) return false;
+  return !chain_error.empty() || (o.faults_seen & timing_fault_bits(spec)) != 0;
+}
+
 bool load_held(double displacement_m, double rotation_rad, const bool contact_active[3], int k, const JudgeOptions& opt) {
   bool all = true;
   for (int f = 0; f < k; ++f) all = all && contact_active[f];

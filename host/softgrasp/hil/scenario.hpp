@@ -191,6 +191,15 @@ struct Verdict {
 /// The scenario's assertions on what was observed.
 Verdict judge(const ScenarioSpec& spec, const Observation& obs, const JudgeOptions& opt);
 
+/// Fault bits that a stall of the machine itself raises on the POSIX target (a desktop kernel
+/// is no RTOS): LOOP_OVERRUN (a tick > 20 ms late), SERVO_TIMEOUT, SERVO_COMM, and FT_SILENT
+/// unless the scenario causes a silence (ft_silent, can_drop_10pct).
+uint32_t timing_fault_bits(const ScenarioSpec& spec);
+
+/// A failed run is worth another attempt when it failed through timing: one of those bits was
+/// seen, or the chain itself failed (`chain_error`: a process did not start in time).
+bool failed_through_timing(const ScenarioSpec& spec, const Verdict& v, const Observation& o, const std::string& chain_error);
+
 /// A load is held when the object moved at most max_disp_m and turned at most max_rot_rad and
 /// no contact opened (as softgrasp sim --hold).
 bool load_held(double displacement_m, double rotation_rad, const bool contact_active[3], int k, const JudgeOptions& opt);

@@ -366,6 +366,32 @@ static void push_beyond_wants_force_limiting(void** state) {
   assert_true(v.outcome.find("SERVO_TIMEOUT") != std::string::npos);
 }
 
+// Only a failure through a stall of the machine is run again: a failed verdict with a timing
+// bit, or a chain that did not start. FT_SILENT is the expected outcome of two scenarios.
+static void only_timing_failures_are_retried(void** state) {
+  (void)state;
+  const ScenarioSpec& nominal = *find_scenario("nominal");
+  const ScenarioSpec& silent = *find_scenario("ft_silent");
+  const ScenarioSpec& drop = *find_scenario("can_drop_10pct");
+  Observation o = clean();
+  Verdict failed, passed;
+  failed.passed = false;
+  passed.passed = true;
+  o.faults_seen = SG_FAULT_LOOP_OVERRUN;
+  assert_true(failed_through_timing(nominal, failed, o, ""));
+  assert_false(failed_through_timing(nominal, passed, o, ""));  // passed anyway: nothing to re-run
+  o.faults_seen = SG_FAULT_FORCE_LIMIT;                         // a real fault: counts at once
+  assert_false(failed_through_timing(nominal, failed, o, ""));
+  assert_true(failed_through_timing(nominal, failed, o, "softgrasp-plant did not get ready"));
+  o.faults_seen = SG_FAULT_FT_SILENT;
+  assert_true(failed_through_timing(nominal, failed, o, ""));
+  assert_false(failed_through_timing(silent, failed, o, ""));
+  assert_false(failed_through_timing(drop, failed, o, ""));
+  o.faults_seen = SG_FAULT_SERVO_COMM | SG_FAULT_FT_SILENT;
+  assert_true(failed_through_timing(drop, failed, o, ""));
+  assert_int_equal(timing_fault_bits(nominal), SG_FAULT_LOOP_OVERRUN | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM | SG_FAULT_FT_SILENT);
+}
+
 static void every_scenario_is_known_by_name(void** state) {
   (void)state;
   const char* names[] = {"nominal", "ft_silent", "can_drop_10pct", "bridge_killed", "setpoints_stop", "servo_overload", "push_beyond"};
@@ -383,6 +409,7 @@ int main(void) {
       cmocka_unit_test(setpoints_stop_wants_hold_then_release_on_time),
       cmocka_unit_test(can_drop_accepts_a_clean_hold_or_a_silence_release),
       cmocka_unit_test(lost_transition_frames_are_inferred_from_periodic_status),
+      cmocka_unit_test(only_timing_failures_are_retried),
       cmocka_unit_test(push_beyond_wants_force_limiting),
       cmocka_unit_test(every_scenario_is_known_by_name),
   };
