@@ -160,7 +160,8 @@ size_t sg_dxl_bus_tick(sg_dxl_bus_t *bus, const sg_dxl_bus_cfg_t *cfg, uint32_t 
         const uint16_t g = goal[i] > 1023u ? 1023u : goal[i], l = limit[i] > 1023u ? 1023u : limit[i];
         uint8_t *d = &data[i * SG_AX_SYNC_LEN];
         d[0] = (uint8_t)g; d[1] = (uint8_t)(g >> 8);
-        d[2] = 0; d[3] = 0; /* moving speed 0: the servo's maximum, no speed control */
+        const uint16_t v = cfg->moving_speed_units > 1023u ? 1023u : cfg->moving_speed_units;
+        d[2] = (uint8_t)v; d[3] = (uint8_t)(v >> 8); /* 0: the servo's maximum, no speed control */
         d[4] = (uint8_t)l; d[5] = (uint8_t)(l >> 8);
       }
       n = sg_dxl_build_sync_write(buf, cap, SG_AX_ADDR_GOAL_POSITION, SG_AX_SYNC_LEN, cfg->ids, data, SG_DXL_SERVOS);

@@ -137,6 +137,11 @@ static void startup_then_sync_write_and_round_robin_reads(void **state) {
   assert_int_equal(fx.last_tx[2], 0xFE); assert_int_equal(fx.last_tx[4], 0x83);
   assert_int_equal(fx.last_tx[5], SG_AX_ADDR_GOAL_POSITION); assert_int_equal(fx.last_tx[6], 6);
   assert_int_equal(fx.last_tx[29 + 4], SG_DXL_INST_READ);
+  /* each servo's block: id, goal L H, moving speed L H (0: no speed control), limit L H */
+  assert_int_equal(fx.last_tx[7], 4);
+  assert_int_equal(fx.last_tx[8] | (fx.last_tx[9] << 8), 600);
+  assert_int_equal(fx.last_tx[10] | (fx.last_tx[11] << 8), 0);
+  assert_int_equal(fx.last_tx[12] | (fx.last_tx[13] << 8), 100);
   assert_int_equal(fx.last_tx[29 + 5], SG_AX_ADDR_PRESENT_POSITION);
   for (int s = 0; s < 3; ++s) {
     assert_int_equal(fx.sim.s[s].ram[30] | (fx.sim.s[s].ram[31] << 8), goal[s]);

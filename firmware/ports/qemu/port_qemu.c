@@ -108,6 +108,11 @@ int main(void) {
   cfg.sup.stale_release_ms = 1500;
   for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) {
     cfg.finger[f].bus.reply_timeout_ms = 20;
+    /* At 100 Hz servo updates and 33 Hz force readings the loop cannot damp the closing impact:
+     * with the servos at full speed the apple's true peaks were 14-22 N (255-296 kPa against
+     * its 290 kPa) for 5.2 N commanded. The servos cap the joint speed themselves instead:
+     * 300 x 0.111 rpm = 3.5 rad/s, peaks 9-14.5 N (226-261 kPa) in the same runs. */
+    cfg.finger[f].bus.moving_speed_units = 300;
     cfg.finger[f].ft.response_timeout_ms = 50;
     cfg.finger[f].ft.silent_ms = 300;
     cfg.finger[f].ft.tare_samples = 4;

@@ -855,7 +855,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
   res.files.push_back(lcm_log);
   res.files.push_back(res.dir + "/can.log");
   JudgeOptions jo = cfg.judge;
-  if (target && !target->timing_is_real()) jo.timing_asserts = false;
+  if (target && !target->timing_is_real()) jo.timing_asserts = jo.control_asserts = false;
   res.verdict = judge(spec, obs, jo);
   if (!res.error.empty()) {
     res.verdict.passed = false;

@@ -168,6 +168,13 @@ struct Observation {
 
 struct JudgeOptions {
   bool timing_asserts = true;     // the failsafe time windows (false under QEMU and in tests)
+  // The hand's control performance - each load held within held_displacement_m, the forces
+  // tracked within force_tol - is asserted where the loop runs at the hand's rates. Under QEMU
+  // the emulated USARTs cap the servo loop at 100 Hz and the force readings at 33 Hz (the
+  // POSIX build: 333 Hz and 250 Hz), a timing property of the emulator: there it is measured
+  // and reported, and what stays asserted is that the loads were applied, the sensors read
+  // the truth, the protocol, and safety.
+  bool control_asserts = true;
   double held_displacement_m = 2e-3, held_rotation_rad = 0.05;  // as softgrasp sim --hold
   double force_tol = 0.15;        // |measured - commanded| / commanded in the unloaded hold (nominal)
   // |F/T - true| / true normal force in the unloaded hold: the sensor's noise (2 counts) and

@@ -119,6 +119,26 @@ static void nominal_passes_and_each_miss_fails_its_check(void** state) {
   a.hold_fn_true_N[2] = 3.6;  // 2.31 vs 3.6 N: the 36 % gap of a mis-read calibration matrix
   assert_false(judge(s, a, opts()).passed);
 
+  // Under QEMU (control_asserts off) a load that slipped and loose force tracking are
+  // reported, not failed; a damage-limit breach or no load at all still fails.
+  JudgeOptions q = opts();
+  q.control_asserts = false;
+  a = o;
+  a.loads[1].held = false;
+  a.hold_fn_meas_N[0] = 2.6 * 1.3;
+  a.hold_fn_true_N[0] = 2.6 * 1.3;
+  assert_true(judge(s, a, q).passed);
+  assert_false(judge(s, a, opts()).passed);
+  a.peak_pressure_Pa[0] = 2.95e5;
+  assert_false(judge(s, a, q).passed);
+  a = o;
+  a.loads.clear();
+  assert_false(judge(s, a, q).passed);
+  a = o;
+  a.hold_fn_meas_N[2] = 2.0;  // 22 % off the truth: failed at the hand's rates, reported under QEMU
+  assert_false(judge(s, a, opts()).passed);
+  assert_true(judge(s, a, q).passed);
+
   a = o;
   a.have_plant = false;  // no ground truth: the damage check cannot pass
   assert_false(check_ok(judge(s, a, opts()), "damage limit"));

@@ -342,7 +342,7 @@ static void duplicate_and_bad_ids_are_refused(void** /*state*/) {
 // reports.
 static void firmware_bus_driver_against_the_device(void** /*state*/) {
   DynamixelBusDevice dev;
-  const sg_dxl_bus_cfg_t cfg = {{4, 5, 6}, 1, 3};
+  const sg_dxl_bus_cfg_t cfg = {{4, 5, 6}, 1, 3, 200};  // moving speed 200 x 0.111 rpm
   const uint16_t pos[3] = {300, 512, 701};
   for (int i = 0; i < 3; ++i) {
     dev.add_servo(cfg.ids[i]).update(pos[i], 0, 0.15 * (i + 1), 0.001);
@@ -368,6 +368,7 @@ static void firmware_bus_driver_against_the_device(void** /*state*/) {
     assert_int_equal(s.byte(SG_AX_ADDR_TORQUE_ENABLE), 1);
     assert_int_equal(s.word(SG_AX_ADDR_GOAL_POSITION), goal[i]);
     assert_int_equal(s.word(SG_AX_ADDR_TORQUE_LIMIT), limit[i]);
+    assert_int_equal(s.word(SG_AX_ADDR_MOVING_SPEED), 200);
     assert_int_equal(bus.servo[i].position_units, pos[i]);
     assert_int_equal(bus.servo[i].load_raw, (uint16_t)std::lround(0.15 * (i + 1) / 1.5 * 1023));
   }

@@ -5,7 +5,7 @@
  * LEN = params + 2; CHK = ~(ID + LEN + INSTR|ERR + sum(PARAM)) & 0xFF.
  * Sync write (0x83, ID 0xFE, no reply): params addr, L, then [id, data(L)] per servo.
  * Bus driver, one bus (one UART) per finger, one transaction per tick when the bus is free:
- *   sync write of goal position (30), moving speed (32, 0 = no limit), torque limit (34) to the
+ *   sync write of goal position (30), moving speed (32, cfg, 0 = no limit), torque limit (34) to the
  *   three servos, followed by a read of present position (36), speed (38), load (40) of one
  *   servo, round-robin, so each joint's position is refreshed every third transaction.
  * A reply not complete within cfg.reply_timeout_ms is a timeout; cfg.fault_count consecutive
@@ -97,6 +97,11 @@ typedef struct sg_dxl_bus_cfg {
   uint8_t ids[SG_DXL_SERVOS];
   uint8_t reply_timeout_ms; /**< >= 1: a reply is due before the tick this many ms later */
   uint8_t fault_count;      /**< consecutive timeouts / corrupted replies that raise a fault */
+  /** Moving speed (addr 32) sync-written with every goal: 0 = the servo's maximum, no speed
+   *  control (the 1 kHz loop damps the fingertip itself); 1..1023 caps each joint at
+   *  units x 0.111 rpm, a physical bound on the closing speed for a loop too slow to damp the
+   *  impact (the QEMU port). */
+  uint16_t moving_speed_units;
 } sg_dxl_bus_cfg_t;
 
 typedef enum sg_dxl_await { SG_DXL_AWAIT_NONE = 0, SG_DXL_AWAIT_WRITE, SG_DXL_AWAIT_READ } sg_dxl_await_t;
