@@ -124,14 +124,17 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the hub's faults and the plant's noise (default 1)");
   app.add_option("--timeout", timeout_s, "overall timeout per scenario [s] (default 120)")->check(CLI::Range(5.0, 3600.0));
   app.add_option("--object-height", object_z_m, "height of the contacts' centroid above the palm [m] (default 0.14: nearly straight fingers reach the apple's equator)")->check(CLI::Range(0.02, 0.2));
-  double force_scale = 2.0, force_limit_ratio = 0.8;
+  double force_scale = 0, force_limit_ratio = 0.8;
   app.add_option("--force-limit-ratio", force_limit_ratio, "hand force limit = the plan's damage limit x this (default 0.8)")->check(CLI::Range(0.1, 1.0));
-  app.add_option("--force-scale", force_scale, "commanded normal force = the plan's x this (default 2)")->check(CLI::Range(0.1, 10.0));
+  app.add_option("--force-scale", force_scale,
+                 "commanded normal force = the plan's x this (default: 2.5 on posix, where it holds the apple's whole set; 2 on qemu, "
+                 "where nothing is held for sure and 2.5 brings the closing peaks near the damage limit)")
+      ->check(CLI::Range(0.1, 10.0));
   std::vector<double> gains{200, 12, 2000, 10};
   app.add_option("--gains", gains, "finger gains KP_GRASP,KD_GRASP,KP_POS,KD_POS [N/m, N s/m] (default 200,12,2000,10)")
       ->delimiter(',')->expected(4)->check(CLI::Range(0.0, 65535.0));
   app.add_option("--retries", retries,
-                 "re-runs of a scenario that failed through a desktop-scheduler fault (LOOP_OVERRUN, SERVO_TIMEOUT, "
+                 "re-runs of a scenario that failed through a stall of the machine (LOOP_OVERRUN, SERVO_TIMEOUT, SERVO_COMM, "
                  "an unexpected FT_SILENT, a process that did not start); every attempt is reported (default 1)")
       ->check(CLI::Range(0, 5));
   app.add_flag("--no-plots", no_plots, "no PNG plots");
@@ -273,7 +276,7 @@ int main(int argc, char** argv) {
   cfg.realtime_priority = no_realtime ? 0 : 20;
   cfg.force_target = !penetration;
   cfg.gains = gains;
-  cfg.force_scale = force_scale;
+  cfg.force_scale = force_scale > 0 ? force_scale : target == "qemu" ? 2.0 : 2.5;
   cfg.force_limit_ratio = force_limit_ratio;
   cfg.judge.timing_asserts = !no_timing && target == "posix";
   cfg.print = [](const std::string& s) { out("  " + s + "\n"); };

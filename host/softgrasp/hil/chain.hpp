@@ -69,7 +69,10 @@ struct ChainConfig {
   // The commanded normal force is the plan's times this: the plan's forces are the least that
   // resist its worst load (zero margin: any compliance or inertia of the real hand lets it slip);
   // a safety factor, as a grasp on a real hand uses, within the plan's damage margin.
-  double force_scale = 2.0;
+  // Measured on the apple's 52 loads (POSIX): x1.5 drops it (3 of 12 held), x2 holds 48-51 of
+  // 52 (gravity[25], 2.2 N along the hand's y, slips 20 mm), x2.5 all 52 within 1.5 mm, peak
+  // 231 kPa against 290.
+  double force_scale = 2.5;
   // The hand's force limit is the plan's damage limit (as a force) times this: the firmware's
   // limit logic acts (soft back-off from 0.9 x, fault over 1 x for 20 ms or 1.25 x at once)
   // before the contact reaches the bruise limit, not at it.

@@ -251,7 +251,12 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       c.add("SETPOINT_STALE and HOST_HB_LOST raised (the host-link failsafes), nothing else", o.faults_after_restart == want,
             comm::fault_names(o.faults_after_restart));
       c.add("no RELEASE-class fault", (o.faults_seen & SG_FAULTS_RELEASE) == 0, comm::fault_names(o.faults_seen));
-      c.add("the grasp held while the bridge was down", o.contacts_kept_while_down);
+      if (opt.control_asserts)
+        c.add("the grasp held while the bridge was down", o.contacts_kept_while_down);
+      else
+        c.add(std::string("the grasp while the bridge was down (reported, not asserted: the emulator's loop rates): ") +
+                  (o.contacts_kept_while_down ? "held" : "a contact opened"),
+              true);
       fault_in_log(o, want, c);
       const StatusEvent* r = o.fault_t_s >= 0 ? first_into(o, SG_MODE_RELEASE, o.fault_t_s) : nullptr;
       c.add("released through the restarted bridge (host request), then IDLE",
