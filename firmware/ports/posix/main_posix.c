@@ -56,11 +56,20 @@ int main(int argc, char **argv) {
   static sg_hand_config_t cfg;
   static sg_hand_t hand;
   sg_hand_default_config(&cfg);
-  cfg.overrun_ms = 20; /* a desktop scheduler is no RTOS: only gross lateness is an overrun */
-  /* The servo replies come from a process on the same desktop kernel through a pty (a
-   * workqueue hop): 1 ms (the AX-12A at 1 Mbps answers in ~0.1 ms) is missed whenever a tick
-   * or the plant's poll is late. 3 ms still reads each joint at >= 110 Hz when every reply is late. */
-  for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) cfg.finger[f].bus.reply_timeout_ms = 3;
+  /* A desktop kernel on a virtual machine is no RTOS: a SCHED_FIFO process sleeping 1 ms ticks
+   * on these machines, idle otherwise, was woken 54 ms late once in 40 s (the hypervisor
+   * stops a vCPU). The core's bounds are the real hand's (hand_config.c); this port widens the
+   * ones such a stall of the firmware or of the plant trips, so a stall is not taken for a
+   * fault: a tick is an overrun beyond 100 ms (2 ms on the MCU), a sensor
+   * is silent after 100 ms (20 ms), a servo times out after 3 ms (1 ms: the AX-12A at 1 Mbps
+   * answers in ~0.1 ms, the plant through a pty) and faults after 20 timeouts in a row (5, i.e.
+   * ~180 ms here). The setpoint-stale bounds (100 ms, 1 s) stay: the HIL asserts them. */
+  cfg.overrun_ms = 100;
+  for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) {
+    cfg.finger[f].ft.silent_ms = 100;
+    cfg.finger[f].bus.reply_timeout_ms = 3;
+    cfg.finger[f].bus.fault_count = 20;
+  }
   struct timespec t0, next;
   clock_gettime(CLOCK_MONOTONIC, &t0);
   next = t0;

@@ -240,7 +240,7 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       const double sigma = n > 0 ? std::sqrt(kCanDropP * (1 - kCanDropP) / n) : 1;
       c.add("the hub dropped 10 % of the frames", n >= 100 && std::fabs(ratio - kCanDropP) <= 4 * sigma,
             std::to_string(o.hub_dropped) + " of " + std::to_string(o.hub_received) + fmt(" = %.2f %%", 100 * ratio) + fmt(" (4 sigma %.2f %%)", 400 * sigma));
-      v.outcome = clean_hold ? "held through 10 % loss" : r ? "released for " + comm::fault_names(r->faults) + fmt(" (expected %.1f silences/s)", 3 * expected_silences_per_s(kCanDropP)) : "no release";
+      v.outcome = clean_hold ? "held through 10 % loss" : r ? "released for " + comm::fault_names(r->faults) : "no release";
       break;
     }
     case ScenarioKind::kBridgeKilled: {

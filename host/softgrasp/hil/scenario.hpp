@@ -199,7 +199,7 @@ struct Verdict {
 Verdict judge(const ScenarioSpec& spec, const Observation& obs, const JudgeOptions& opt);
 
 /// Fault bits that a stall of the machine itself raises on the POSIX target (a desktop kernel
-/// is no RTOS): LOOP_OVERRUN (a tick > 20 ms late), SERVO_TIMEOUT, SERVO_COMM, and FT_SILENT
+/// is no RTOS): LOOP_OVERRUN (a tick > 100 ms late), SERVO_TIMEOUT, SERVO_COMM, and FT_SILENT
 /// unless the scenario causes a silence (ft_silent, can_drop_10pct).
 uint32_t timing_fault_bits(const ScenarioSpec& spec);
 

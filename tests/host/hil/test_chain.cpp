@@ -127,7 +127,7 @@ static void every_scenario_runs_on_the_real_chain(void** state) {
   const std::string dir = scratch() + "/hil";
   std::string out, err;
   // --retries 2: a scenario failed by a stall of the (virtual) machine itself - LOOP_OVERRUN,
-  // servo or sensor timeouts; about one 6 s run in ten here - gets two more attempts.
+  // servo or sensor timeouts beyond the POSIX port's widened bounds - gets two more attempts.
   const int rc = run({kHil, "--plan", plan, "--out", dir, "--loads", "2", "--fault-loads", "1", "--no-plots", "--no-timing-asserts",
                       "--timeout", "40", "--retries", "2"},
                      &out, &err, 300);
