@@ -124,8 +124,11 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "seed of the hub's faults and the plant's noise (default 1)");
   app.add_option("--timeout", timeout_s, "overall timeout per scenario [s] (default 120)")->check(CLI::Range(5.0, 3600.0));
   app.add_option("--object-height", object_z_m, "height of the contacts' centroid above the palm [m] (default 0.14: nearly straight fingers reach the apple's equator)")->check(CLI::Range(0.02, 0.2));
-  double force_scale = 0, force_limit_ratio = 0.8;
-  app.add_option("--force-limit-ratio", force_limit_ratio, "hand force limit = the plan's damage limit x this (default 0.8)")->check(CLI::Range(0.1, 1.0));
+  double force_scale = 0, force_limit_ratio = 0;
+  app.add_option("--force-limit-ratio", force_limit_ratio,
+                 "hand force limit = the plan's damage limit x this (default: 0.8 on posix; 0.6 on qemu, where the 33 Hz force "
+                 "readings let a slipping object's spikes reach 1.3 x the limit)")
+      ->check(CLI::Range(0.1, 1.0));
   app.add_option("--force-scale", force_scale,
                  "commanded normal force = the plan's x this (default: 2.5 on posix, where it holds the apple's whole set; 2 on qemu, "
                  "where nothing is held for sure and 2.5 brings the closing peaks near the damage limit)")
@@ -277,7 +280,7 @@ int main(int argc, char** argv) {
   cfg.force_target = !penetration;
   cfg.gains = gains;
   cfg.force_scale = force_scale > 0 ? force_scale : target == "qemu" ? 2.0 : 2.5;
-  cfg.force_limit_ratio = force_limit_ratio;
+  cfg.force_limit_ratio = force_limit_ratio > 0 ? force_limit_ratio : target == "qemu" ? 0.6 : 0.8;
   cfg.judge.timing_asserts = !no_timing && target == "posix";
   cfg.print = [](const std::string& s) { out("  " + s + "\n"); };
   {
