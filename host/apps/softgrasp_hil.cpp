@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   app.add_option("--object-height", object_z_m, "height of the contacts' centroid above the palm [m] (default 0.14: nearly straight fingers reach the apple's equator)")->check(CLI::Range(0.02, 0.2));
   double force_scale = 0, force_limit_ratio = 0;
   app.add_option("--force-limit-ratio", force_limit_ratio,
-                 "hand force limit = the plan's damage limit x this (default: 0.8 on posix; 0.6 on qemu, where the 33 Hz force "
+                 "hand force limit = the plan's damage limit x this (default: 0.8 on posix; 0.7 on qemu, where the 33 Hz force "
                  "readings let a slipping object's spikes reach 1.3 x the limit)")
       ->check(CLI::Range(0.1, 1.0));
   app.add_option("--force-scale", force_scale,
@@ -280,7 +280,7 @@ int main(int argc, char** argv) {
   cfg.force_target = !penetration;
   cfg.gains = gains;
   cfg.force_scale = force_scale > 0 ? force_scale : target == "qemu" ? 2.0 : 2.5;
-  cfg.force_limit_ratio = force_limit_ratio > 0 ? force_limit_ratio : target == "qemu" ? 0.6 : 0.8;
+  cfg.force_limit_ratio = force_limit_ratio > 0 ? force_limit_ratio : target == "qemu" ? 0.7 : 0.8;
   cfg.judge.timing_asserts = !no_timing && target == "posix";
   cfg.print = [](const std::string& s) { out("  " + s + "\n"); };
   {

@@ -111,8 +111,9 @@ int main(void) {
     /* At 100 Hz servo updates and 33 Hz force readings the loop cannot damp the closing impact:
      * with the servos at full speed the apple's true peaks were 14-22 N (255-296 kPa against
      * its 290 kPa) for 5.2 N commanded. The servos cap the joint speed themselves instead:
-     * 300 x 0.111 rpm = 3.5 rad/s, peaks 9-14.5 N (226-261 kPa) in the same runs. */
-    cfg.finger[f].bus.moving_speed_units = 300;
+     * 200 x 0.111 rpm = 2.3 rad/s (300: peaks 9-14.5 N, 226-261 kPa; 200: 11-14 N, at most
+     * 260 kPa over the seven scenarios, with the HIL's QEMU force limit of 0.7). */
+    cfg.finger[f].bus.moving_speed_units = 200;
     cfg.finger[f].ft.response_timeout_ms = 50;
     cfg.finger[f].ft.silent_ms = 300;
     cfg.finger[f].ft.tare_samples = 4;
