@@ -87,6 +87,8 @@ bench: build
 	@echo
 	$(BUILD)/bench/bench_plant
 	@echo
+	$(BUILD)/bench/bench_wakeup 10
+	@echo
 	@mkdir -p $(BUILD)/bench-hil && test -f $(BUILD)/bench-hil/apple_plan.json || $(SOFTGRASP) plan examples/apple_plan.yaml --out $(BUILD)/bench-hil/apple_plan.json > /dev/null
 	$(BUILD)/bin/softgrasp-hil --bench --plan $(BUILD)/bench-hil/apple_plan.json --out $(BUILD)/bench-hil --no-plots --summary
 
