@@ -1,11 +1,13 @@
-// softgrasp run PLAN.json [--lcm-url URL] [--timeout S] [--object-position X,Y,Z] [--target
-// penetration|force] [--hold S] ...: execute a grasp plan on the hand over LCM through
+// softgrasp run PLAN.json [--lcm-url URL] [--timeout S] [--object-position X,Y,Z] [--object-quat
+// W,X,Y,Z] [--target penetration|force] [--force-scale K] [--fingertip-radius M|plan]
+// [--gains KPG,KDG,KPP,KDP] [--hold S] ...: execute a grasp plan on the hand over LCM through
 // softgrasp-bridge (host/softgrasp/comm/plan_runner.hpp), with a live table of planned versus
 // measured normal force per finger. Exit 0 the plan was executed, 1 the hand faulted, refused
 // or never reached contact (the message says which), 2 bad plan or arguments.
 #include <poll.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 
@@ -15,13 +17,17 @@
 #include "softgrasp/comm/plan_message.hpp"
 #include "softgrasp/comm/plan_runner.hpp"
 #include "softgrasp/common/error.hpp"
+#include "softgrasp/io/document.hpp"
+#include "softgrasp/io/eval_input.hpp"
+#include "softgrasp/io/plan_report.hpp"
 
 softgrasp::cli::Command add_run_command(CLI::App& parent) {
   using namespace softgrasp;
   struct Args {
     std::string lcm_url = channels::kDefaultUrl, target = "penetration";
-    std::vector<double> position{0.0, 0.0, 0.09};
-    double timeout_s = 30, hold_s = 2, approach_s = 2, contact_s = 5, force_limit_N = 0, hand_timeout_s = 2;
+    std::vector<double> position{0.0, 0.0, 0.09}, quat{1.0, 0.0, 0.0, 0.0}, gains;
+    std::string fingertip_radius = "0";
+    double timeout_s = 30, hold_s = 2, approach_s = 2, contact_s = 5, force_limit_N = 0, hand_timeout_s = 2, force_scale = 1;
     bool tare = false;
   };
   auto a = std::make_shared<Args>();
@@ -34,7 +40,16 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
   p->add_option("--timeout", a->timeout_s, "give up (exit 1) after this many seconds in all (default 30)")->check(CLI::PositiveNumber);
   p->add_option("--object-position", a->position, "object centre in the hand frame, X,Y,Z [m] (default 0,0,0.09)")
       ->delimiter(',')->expected(3);
+  p->add_option("--object-quat", a->quat, "object orientation in the hand frame, unit quaternion W,X,Y,Z (default 1,0,0,0; softgrasp-hil prints the one it places the object at)")
+      ->delimiter(',')->expected(4);
   p->add_option("--target", a->target, "command the plan's penetration setpoints (default) or its planned normal forces: penetration|force");
+  p->add_option("--force-scale", a->force_scale, "with --target force: command the plan's forces x this (default 1; the HIL holds the apple's set at 2.5)")
+      ->check(CLI::Range(0.1, 10.0));
+  p->add_option("--fingertip-radius", a->fingertip_radius,
+                "the hand positions its fingertip centre: send each contact point moved out by this radius [m], or 'plan' for the plan's "
+                "fingertip (default 0: the points as planned)");
+  p->add_option("--gains", a->gains, "finger gains sent with every command KP_GRASP,KD_GRASP,KP_POS,KD_POS [N/m, N s/m] (default: the hand's own)")
+      ->delimiter(',')->expected(4)->check(CLI::Range(0.0, 65535.0));
   p->add_option("--hold", a->hold_s, "seconds to hold before releasing (default 2)")->check(CLI::NonNegativeNumber);
   p->add_option("--approach", a->approach_s, "longest approach before grasping [s] (default 2)")->check(CLI::NonNegativeNumber);
   p->add_option("--contact-timeout", a->contact_s, "seconds of GRASP allowed to reach the planned forces (default 5)")->check(CLI::PositiveNumber);
@@ -42,10 +57,37 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
   p->add_option("--hand-timeout", a->hand_timeout_s, "seconds without hand status before the run fails (default 2)")->check(CLI::PositiveNumber);
   p->add_flag("--tare", a->tare, "re-tare the fingertip F/T sensors before the approach");
   c.run = [a, file = c.file]() {
-    const grasp_plan_t plan = comm::read_plan_message(*file);
+    grasp_plan_t plan = comm::read_plan_message(*file);
     comm::RunOptions opt;
     if (a->target != "penetration" && a->target != "force") throw InputError("--target", "expected penetration or force, got '" + a->target + "'");
     opt.force_target = a->target == "force";
+    if (a->force_scale != 1.0) {
+      if (!opt.force_target) throw InputError("--force-scale", "scales the planned forces: it needs --target force");
+      for (int f = 0; f < plan.num_contacts; ++f) plan.contacts[static_cast<size_t>(f)].planned_normal_force_N *= a->force_scale;
+    }
+    Eigen::Quaterniond q(a->quat[0], a->quat[1], a->quat[2], a->quat[3]);
+    if (!q.coeffs().allFinite() || std::fabs(q.norm() - 1.0) > 1e-3)
+      throw InputError("--object-quat", "expected a unit quaternion W,X,Y,Z (norm " + std::to_string(q.norm()) + ")");
+    opt.object_rotation = q.normalized();
+    if (a->fingertip_radius == "plan") {
+      const EvalSetup setup = read_eval_input(eval_input_of(load_document(*file)));
+      if (!(std::isfinite(setup.fingertip.radius_m) && setup.fingertip.radius_m > 0))
+        throw InputError("--fingertip-radius", "the plan " + *file + " names no fingertip radius: give it in metres");
+      opt.fingertip_radius_m = setup.fingertip.radius_m;
+    } else {
+      char* end = nullptr;
+      const double r = std::strtod(a->fingertip_radius.c_str(), &end);
+      if (end == a->fingertip_radius.c_str() || *end || !std::isfinite(r) || r < 0 || r > 0.1)
+        throw InputError("--fingertip-radius", "expected a radius in metres (0 .. 0.1) or 'plan', got '" + a->fingertip_radius + "'");
+      opt.fingertip_radius_m = r;
+    }
+    if (a->gains.size() == 4) {
+      opt.send_gains = true;
+      opt.kp_grasp_N_per_m = a->gains[0];
+      opt.kd_grasp_Ns_per_m = a->gains[1];
+      opt.kp_pos_N_per_m = a->gains[2];
+      opt.kd_pos_Ns_per_m = a->gains[3];
+    }
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(a->position[static_cast<size_t>(i)])) throw InputError("--object-position", "not a finite number");
       opt.object_position_m[i] = a->position[static_cast<size_t>(i)];

@@ -129,7 +129,8 @@ struct FakeHand {
     if (mode == SG_MODE_RELEASE && now - mode_since_us >= 500000) transition(SG_MODE_IDLE, SG_REASON_RELEASE_DONE, now);
     for (int f = 0; f < 3; ++f) {
       const bool pushing = (mode == SG_MODE_GRASP || mode == SG_MODE_HOLD) && (mask & (1 << f)) && sp_valid[f];
-      const double target = pushing ? stiffness_N_per_m[f] * sp_pt[f].target : 0.0;
+      // A penetration target pushes k x delta; a force target is reached as such.
+      const double target = !pushing ? 0.0 : sp_pt[f].target_is_force ? static_cast<double>(sp_pt[f].target) : stiffness_N_per_m[f] * sp_pt[f].target;
       fn_N[f] += (target - fn_N[f]) * std::min(1.0, dt / 0.02);
     }
     softgrasp::CanFrame fr{};

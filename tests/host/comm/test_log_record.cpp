@@ -105,7 +105,17 @@ static const double kPen[3] = {0.000871, 0.000884, 0.000897};
 static const double kK[3] = {3000.0, 3050.0, 3100.0};  // the scripted contact [N/m]
 
 // Inside the namespace: the whole chain. Returns 0 when every check passed (messages on stderr).
-static int chain_in_netns(const std::string& dir, const std::vector<std::string>& hub_faults) {
+// The run's placement and command options (--options): a turned object, the fingertip offset, force
+// targets scaled, gains sent. The expected setpoints are computed here from kPlan.
+static const double kQuat[4] = {0.8, 0.0, 0.6, 0.0};  // w x y z: a turn of 2 atan(0.6 / 0.8) about y
+static const double kOffset[3] = {0.01, -0.02, 0.1}, kRadius = 0.01, kScale = 2.0;
+static const double kPoint[3][3] = {{0.04, 0, 0}, {-0.02, 0.034641016, 0}, {-0.02, -0.034641016, 0}};
+static const double kDir[3][3] = {{-1, 0, 0}, {0.5, -0.866025404, 0}, {0.5, 0.866025404, 0}};
+static const double kForce[3] = {2.618, 2.718, 2.818};
+
+static int chain_in_netns(const std::string& dir, std::vector<std::string> hub_faults) {
+  const bool options = !hub_faults.empty() && hub_faults.front() == "--options";
+  if (options) hub_faults.erase(hub_faults.begin());
   const std::string bin = SOFTGRASP_BIN_DIR;
   const std::string url = "udpm://239.255.76.67:7667?ttl=0";
   const std::string bus = dir + "/can/e2e";
@@ -135,8 +145,16 @@ static int chain_in_netns(const std::string& dir, const std::vector<std::string>
   }
   if (!can) return bad("cannot join sim:" + bus);
   usleep(300000);  // the logger and the bridge subscribed
-  if (!run.start({SOFTGRASP_BIN, "run", plan, "--lcm-url", url, "--hold", "0.6", "--approach", "0.3", "--timeout", "20"}, "run"))
-    return bad("cannot start softgrasp run");
+  std::vector<std::string> run_args = {SOFTGRASP_BIN, "run", plan, "--lcm-url", url, "--hold", "0.6", "--approach", "0.3", "--timeout", "20"};
+  if (options) {
+    char b[160];
+    std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g", kOffset[0], kOffset[1], kOffset[2]);
+    run_args.insert(run_args.end(), {"--object-position", b});
+    std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g,%.17g", kQuat[0], kQuat[1], kQuat[2], kQuat[3]);
+    run_args.insert(run_args.end(), {"--object-quat", b, "--target", "force", "--force-scale", "2", "--fingertip-radius", "0.01",
+                                     "--gains", "210,13,2100,11"});
+  }
+  if (!run.start(run_args, "run")) return bad("cannot start softgrasp run");
   FakeHand hand;
   hand.w = std::make_shared<FakeWire>();
   for (int f = 0; f < 3; ++f) hand.stiffness_N_per_m[f] = kK[f];
@@ -178,10 +196,43 @@ static int chain_in_netns(const std::string& dir, const std::vector<std::string>
     while (std::getline(a, cell, ',')) h.push_back(cell);
     while (std::getline(b, cell, ',')) v.push_back(cell);
   }
+  auto col = [&](const std::string& name) -> double {
+    const auto it = std::find(h.begin(), h.end(), name);
+    return it == h.end() ? std::nan("") : std::stod(v[static_cast<size_t>(it - h.begin())]);
+  };
   for (int f = 0; f < 3; ++f) {
-    const auto it = std::find(h.begin(), h.end(), "target_" + std::to_string(f));
-    if (it == h.end()) return bad("no target column");
-    if (std::fabs(std::stod(v[static_cast<size_t>(it - h.begin())]) - kPen[f]) > 1e-12) return bad("setpoint target differs from the plan");
+    const std::string fs = std::to_string(f);
+    if (!options) {
+      if (!(std::fabs(col("target_" + fs) - kPen[f]) <= 1e-12)) return bad("setpoint target differs from the plan");
+      continue;
+    }
+    // R of kQuat (w, 0, y, 0): [[1-2y^2, 0, 2wy], [0, 1, 0], [-2wy, 0, 1-2y^2]].
+    const double y = kQuat[2], w = kQuat[0];
+    const double R[3][3] = {{1 - 2 * y * y, 0, 2 * w * y}, {0, 1, 0}, {-2 * w * y, 0, 1 - 2 * y * y}};
+    for (int i = 0; i < 3; ++i) {
+      const double n = R[i][0] * kDir[f][0] + R[i][1] * kDir[f][1] + R[i][2] * kDir[f][2];
+      const double p = kOffset[i] + R[i][0] * kPoint[f][0] + R[i][1] * kPoint[f][1] + R[i][2] * kPoint[f][2] - kRadius * n;
+      const std::string ij = fs + "_" + std::to_string(i);
+      if (!(std::fabs(col("p_HC_m_" + ij) - p) <= 1e-9)) return bad("finger " + fs + ": p_HC differs from p + R point - r n");
+      if (!(std::fabs(col("n_H_" + ij) - n) <= 1e-9)) return bad("finger " + fs + ": n differs from R push_dir");
+    }
+    if (col("target_is_force_" + fs) != 1.0) return bad("finger " + fs + ": not a force target");
+    if (!(std::fabs(col("target_" + fs) - kScale * kForce[f]) <= 1e-9)) return bad("finger " + fs + ": force target is not 2 x the plan's");
+  }
+  if (options) {
+    // The gains went with the commands.
+    std::ifstream cm(dir + "/csv/SOFTGRASP_COMMAND.csv");
+    std::getline(cm, header);
+    if (!std::getline(cm, line)) return bad("no commands in the log");
+    h.clear();
+    v.clear();
+    std::stringstream a(header), b(line);
+    std::string cell;
+    while (std::getline(a, cell, ',')) h.push_back(cell);
+    while (std::getline(b, cell, ',')) v.push_back(cell);
+    if (col("send_gains") != 1.0 || col("kp_grasp_N_per_m_1") != 210 || col("kd_grasp_Ns_per_m_1") != 13 || col("kp_pos_N_per_m_1") != 2100 ||
+        col("kd_pos_Ns_per_m_1") != 11)
+      return bad("the commands do not carry --gains 210,13,2100,11");
   }
   // The largest measured normal force of each finger: K x penetration (1 um steps), to 0.01 N.
   std::ifstream wr(dir + "/csv/SOFTGRASP_WRENCH.csv");
@@ -207,7 +258,8 @@ static int chain_in_netns(const std::string& dir, const std::vector<std::string>
   }
   if (rows < 20) return bad("only " + std::to_string(rows) + " wrench samples in the log");
   for (int f = 0; f < 3; ++f) {
-    const double expect = kK[f] * std::round(kPen[f] / 1e-6) * 1e-6;
+    // Penetration targets: K x delta (1 um steps); force targets: the force (0.01 N steps).
+    const double expect = options ? kScale * kForce[f] : kK[f] * std::round(kPen[f] / 1e-6) * 1e-6;
     if (std::fabs(fmax[f] - expect) > 0.0051)
       return bad("finger " + std::to_string(f) + ": logged Fn " + std::to_string(fmax[f]) + " N, expected " + std::to_string(expect));
   }
@@ -241,6 +293,12 @@ static void the_chain_runs_over_udpm_in_a_private_namespace(void** state) {
     const std::string cmd = "ip netns exec " + ns + " " + g_self + " --in-netns " + scratch() + "/clean";
     const int st = std::system(cmd.c_str());
     rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    if (rc == 0) {
+      mkdir((scratch() + "/options").c_str(), 0777);
+      const std::string opt = "ip netns exec " + ns + " " + g_self + " --in-netns " + scratch() + "/options --options";
+      const int st3 = std::system(opt.c_str());
+      rc = WIFEXITED(st3) ? WEXITSTATUS(st3) : 128;
+    }
     if (rc == 0) {
       const std::string lossy = "ip netns exec " + ns + " " + g_self + " --in-netns " + scratch() + "/lossy --drop 0.03 --corrupt 0.03";
       const int st2 = std::system(lossy.c_str());
@@ -280,6 +338,16 @@ static void bad_command_lines_exit_2_naming_what_is_wrong(void** state) {
   assert_true(err.find("nonsense") != std::string::npos);
   // No hand: softgrasp run on a memq:// of its own hears nothing and says so (exit 1).
   std::ofstream(scratch() + "/plan.json") << kPlan;
+  // The placement and command options name what is wrong (exit 2) before anything is sent.
+  const std::string pl = scratch() + "/plan.json";
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--object-quat", "1,1,0,0"}, "e9", &err), 2);
+  assert_true(err.find("--object-quat") != std::string::npos);
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--force-scale", "2"}, "e10", &err), 2);
+  assert_true(err.find("--target force") != std::string::npos);
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius", "-1"}, "e11", &err), 2);
+  assert_true(err.find("--fingertip-radius") != std::string::npos);
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius", "plan"}, "e12", &err), 2);  // kPlan has no input
+  assert_true(err.find("--fingertip-radius") != std::string::npos || err.find("input") != std::string::npos);
   assert_int_equal(run_cmd({bin, "run", scratch() + "/plan.json", "--lcm-url", "memq://", "--hand-timeout", "0.3"}, "e8", &err), 1);
   assert_true(err.find("no hand") != std::string::npos);
 }
