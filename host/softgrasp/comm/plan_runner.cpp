@@ -8,6 +8,7 @@
 #include "softgrasp/comm/hand_text.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
 #include "softgrasp/common/error.hpp"
+#include "softgrasp/common/strfmt.hpp"
 extern "C" {  // the firmware headers are plain C without C++ guards
 #include "softgrasp_fw/hand.h"
 }
@@ -24,12 +25,6 @@ constexpr double kMaxPosition_m = 3.2;
 
 bool is_refusal(int reason) {
   return reason == SG_REASON_REJECT_FAULT || reason == SG_REASON_REJECT_NOT_READY || reason == SG_REASON_REJECT_INVALID;
-}
-
-std::string fmt(const char* f, double v) {
-  char b[256];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
 }
 
 }  // namespace
@@ -86,8 +81,8 @@ PlanRunner::PlanRunner(lcm::LCM& lcm, const grasp_plan_t& plan, RunOptions opt, 
     double lim = opt_.force_limit_N > 0 ? opt_.force_limit_N : c.normal_force_limit_N;
     lim = std::min(lim, kMaxForceLimit_N);
     if (!(lim > c.planned_normal_force_N))
-      throw InputError(at + "normal_force_limit_N", fmt("%.3g N is not above the planned normal force", lim) +
-                                                        fmt(" %.3g N: the hand would stop at its limit", c.planned_normal_force_N));
+      throw InputError(at + "normal_force_limit_N", strfmt("%.3g N is not above the planned normal force", lim) +
+                                                        strfmt(" %.3g N: the hand would stop at its limit", c.planned_normal_force_N));
     cmd_.force_limit_N[i] = lim;
     if (opt_.send_gains) {
       cmd_.send_gains = true;
@@ -220,7 +215,7 @@ void PlanRunner::print_row(bool force) {
     for (int f = 0; f < k_; ++f) row += "  finger " + std::to_string(f) + " Fn planned/measured [N]";
     row += "\n";
   }
-  row += fmt("%8.2f", static_cast<double>(now_ - t0_) / 1e6) + "  ";
+  row += strfmt("%8.2f", static_cast<double>(now_ - t0_) / 1e6) + "  ";
   char b[64];
   std::snprintf(b, sizeof b, "%-9s %-9s", to_string(phase_), have_status_ ? mode_name(status_.mode) : "-");
   row += b;
@@ -251,8 +246,8 @@ bool PlanRunner::step(int64_t now_us) {
   const bool silent = last_hand_us_ < 0 ? now_ - t0_ > hand_timeout_us : now_ - last_hand_us_ > hand_timeout_us;
   if (silent) {
     fail_run(last_hand_us_ < 0 ? "no hand: nothing on " + std::string(channels::kHandStatus) + " for " +
-                                 fmt("%.1f s (is softgrasp-bridge running on this --lcm-url, and the hand on its bus?)", opt_.hand_timeout_s)
-                           : fmt("the hand fell silent (no hand_status_t for %.1f s)", opt_.hand_timeout_s));
+                                 strfmt("%.1f s (is softgrasp-bridge running on this --lcm-url, and the hand on its bus?)", opt_.hand_timeout_s)
+                           : strfmt("the hand fell silent (no hand_status_t for %.1f s)", opt_.hand_timeout_s));
     phase_ = RunPhase::kDone;
     return true;
   }
@@ -283,9 +278,9 @@ bool PlanRunner::step(int64_t now_us) {
       const bool there = mode_confirmed_ && fingers_at_standoff(worst);
       if (there || (mode_confirmed_ && in_phase_s >= opt_.approach_s)) {
         if (print_)
-          print_(there ? fmt("approach: fingertips at their stand-off points (worst %.1f mm)", worst * 1e3)
-                       : fmt("approach: %.1f s passed, ", opt_.approach_s) +
-                             (std::isfinite(worst) ? fmt("fingertips up to %.1f mm from their stand-off points; grasping from there", worst * 1e3)
+          print_(there ? strfmt("approach: fingertips at their stand-off points (worst %.1f mm)", worst * 1e3)
+                       : strfmt("approach: %.1f s passed, ", opt_.approach_s) +
+                             (std::isfinite(worst) ? strfmt("fingertips up to %.1f mm from their stand-off points; grasping from there", worst * 1e3)
                                                    : std::string("no joint telemetry; grasping all the same")));
         enter(RunPhase::kGrasp, SG_MODE_GRASP);
       } else if (!mode_confirmed_ && in_phase_s > opt_.hand_timeout_s) {
@@ -301,10 +296,10 @@ bool PlanRunner::step(int64_t now_us) {
       } else if (settled_ >= opt_.settle_samples) {
         enter(RunPhase::kHold, SG_MODE_HOLD);
       } else if (in_phase_s > opt_.contact_timeout_s) {
-        std::string why = fmt("never reached contact at the planned force within %.1f s:", opt_.contact_timeout_s);
+        std::string why = strfmt("never reached contact at the planned force within %.1f s:", opt_.contact_timeout_s);
         for (int f = 0; f < k_; ++f)
-          why += " finger " + std::to_string(f) + fmt(" %.3f N", measured_N_[static_cast<size_t>(f)]) +
-                 fmt(" of %.3f N", planned_N_[static_cast<size_t>(f)]) +
+          why += " finger " + std::to_string(f) + strfmt(" %.3f N", measured_N_[static_cast<size_t>(f)]) +
+                 strfmt(" of %.3f N", planned_N_[static_cast<size_t>(f)]) +
                  (have_state_ && state_.in_contact[f] ? " (contact)" : " (no contact)") + (f + 1 < k_ ? ";" : "");
         fail_run(why);
       }
@@ -327,7 +322,7 @@ bool PlanRunner::step(int64_t now_us) {
           publish_now();
           if (!failed_) {
             failed_ = true;
-            message_ = std::string("release: the hand did not return to IDLE within ") + fmt("%.1f s", opt_.release_timeout_s);
+            message_ = std::string("release: the hand did not return to IDLE within ") + strfmt("%.1f s", opt_.release_timeout_s);
           }
         }
         if (print_) print_row(true);

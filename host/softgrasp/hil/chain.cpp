@@ -29,6 +29,7 @@
 #include "softgrasp/comm/plan_message.hpp"
 #include "softgrasp/comm/plan_runner.hpp"
 #include "softgrasp/common/error.hpp"
+#include "softgrasp/common/strfmt.hpp"
 #include "softgrasp/fingertip_wrench_t.hpp"
 #include "softgrasp/hand_state_t.hpp"
 #include "softgrasp/hand_status_t.hpp"
@@ -150,14 +151,19 @@ Timing timing_from_plant_report(const nlohmann::json& r) {
   return t;
 }
 
+// The hub's candump log, or nothing when it is missing or unreadable (the figures from it are
+// then reported as not measured, -1).
+std::vector<CanLogRecord> candump_records(const std::string& path) {
+  try {
+    return read_candump_log(path);
+  } catch (const InputError&) {
+    return {};
+  }
+}
+
 void bus_load_from_candump(const std::string& path, double& mean_pct, double& max_pct) {
   mean_pct = max_pct = -1;
-  std::vector<CanLogRecord> recs;
-  try {
-    recs = read_candump_log(path);
-  } catch (const InputError&) {
-    return;
-  }
+  const std::vector<CanLogRecord> recs = candump_records(path);
   // One definition of the figure: the plant's meter (plant/timing_stats.hpp), fed from the log.
   plant::BusLoadMeter meter;
   for (const CanLogRecord& r : recs) meter.on_frame(r.time_us, r.dlc);
@@ -168,12 +174,7 @@ void bus_load_from_candump(const std::string& path, double& mean_pct, double& ma
 
 void stale_times_from_candump(const std::string& path, double& hold_after_ms, double& release_after_ms) {
   hold_after_ms = release_after_ms = -1;
-  std::vector<CanLogRecord> recs;
-  try {
-    recs = read_candump_log(path);
-  } catch (const InputError&) {
-    return;
-  }
+  const std::vector<CanLogRecord> recs = candump_records(path);
   int64_t last_cmd = -1, hold_cmd = -1;
   for (const CanLogRecord& r : recs) {
     CanFrame f{};
@@ -329,12 +330,6 @@ class Monitor {
 void mkdirs(const std::string& d) {
   std::error_code ec;  // a failure shows when the first file in it cannot be written
   std::filesystem::create_directories(d, ec);
-}
-
-std::string fmt(const char* f, double a) {
-  char b[256];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
 }
 
 uint64_t stat_field(const std::string& stats, const std::string& key) {
@@ -551,7 +546,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
         }
         if (now > deadline && !aborted) {
           aborted = true;
-          runner.abort(fmt("scenario timeout after %.0f s", cfg.scenario_timeout_s));
+          runner.abort(strfmt("scenario timeout after %.0f s", cfg.scenario_timeout_s));
         }
         // After an abort the runner releases the hand (bounded by its own timeouts); these
         // bounds hold even if it did not.
@@ -570,7 +565,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
         const bool in_hold = runner.phase() == comm::RunPhase::kHold && mon.mode == SG_MODE_HOLD;
         if (sc.hold_t0 < 0 && in_hold) {
           sc.hold_t0 = t;
-          say(spec.name + fmt(": HOLD at %.2f s", t));
+          say(spec.name + strfmt(": HOLD at %.2f s", t));
         }
         if (spec.kind == ScenarioKind::kSetpointsStop && !sc.fault_done && runner.phase() == comm::RunPhase::kGrasp && mon.mode == SG_MODE_GRASP &&
             mon.all_contacts()) {
@@ -579,7 +574,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
           sc.resume_at = t + 2.6;
           obs.fault_t_s = t;
           event("load", 1, zero, "setpoints stop: the host goes quiet in GRASP");
-          say(spec.name + fmt(": host quiet from %.2f s", t));
+          say(spec.name + strfmt(": host quiet from %.2f s", t));
         }
         if (sc.hold_t0 >= 0 && !sc.ended) {
           const double h = t - sc.hold_t0;
@@ -591,10 +586,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
               const std::string st = sim_hub_control(can_dir + "/" + bus, "stats");
               sc.hub_rx0 = stat_field(st, "received");
               sc.hub_drop0 = stat_field(st, "dropped");
-              sim_hub_control(can_dir + "/" + bus, "set drop=" + fmt("%g", kCanDropP));
+              sim_hub_control(can_dir + "/" + bus, "set drop=" + strfmt("%g", kCanDropP));
               sc.drop_on = true;
               obs.fault_t_s = t;
-              say(spec.name + fmt(": hub drops %.0f %% from now", 100 * kCanDropP));
+              say(spec.name + strfmt(": hub drops %.0f %% from now", 100 * kCanDropP));
             }
           }
           if (!sc.marked && h >= 0.6) {
@@ -645,7 +640,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
               for (int f = 0; f < obs.k; ++f) n_act += act[f] ? 1 : 0;
               st.dropped = n_act < 2 || st.displacement_m > 0.01;
               event(st.held ? "held" : st.dropped ? "drop" : "slip", st.step, l.w_O,
-                    l.label + fmt(": displacement %.2f mm", st.displacement_m * 1e3) + fmt(", rotation %.3f rad", st.rotation_rad));
+                    l.label + strfmt(": displacement %.2f mm", st.displacement_m * 1e3) + strfmt(", rotation %.3f rad", st.rotation_rad));
               obs.loads.push_back(st);
               command("clear_load", 0, 0, zero, 0.1, 0, l.label);
               sc.step_cleared = true;
@@ -677,7 +672,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
               sc.bridge_down = true;
               sc.bridge_restart_at = t + kBridgeDownS;
               obs.contacts_kept_while_down = true;
-              say(spec.name + fmt(": bridge killed at %.2f s", t));
+              say(spec.name + strfmt(": bridge killed at %.2f s", t));
             }
           }
           if (spec.kind == ScenarioKind::kPushBeyond && !sc.push_done && sc.next >= sc.loads.size() && sc.step_t0 < 0 && hand_holding) {
@@ -696,7 +691,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
             command("load", 0, 0, w, kPushRampS, 0, "push beyond the load set");
             Vector6d w_O = Vector6d::Zero();
             w_O.head<3>() = hp.placement.R_HO.inverse() * Eigen::Vector3d(w.head<3>());
-            event("load", static_cast<int>(sc.loads.size()) + 1, w_O, fmt("push %.2f N into finger 0", obs.push_N));
+            event("load", static_cast<int>(sc.loads.size()) + 1, w_O, strfmt("push %.2f N into finger 0", obs.push_N));
           }
           if (sc.push_t0 >= 0 && !sc.push_cleared && (t - sc.push_t0 >= kPushRampS + kPushS || !hand_holding)) {
             sc.push_cleared = true;
@@ -718,7 +713,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
             }
             st.held = load_held(st.displacement_m, st.rotation_rad, act, obs.k, cfg.judge);
             st.dropped = n_act < 2 || st.displacement_m > 0.01;
-            event(st.held ? "held" : st.dropped ? "drop" : "slip", st.step, zero, fmt("after the push: displacement %.2f mm", st.displacement_m * 1e3));
+            event(st.held ? "held" : st.dropped ? "drop" : "slip", st.step, zero, strfmt("after the push: displacement %.2f mm", st.displacement_m * 1e3));
             obs.loads.push_back(st);
             sc.push_t0 = -1;
           }
@@ -739,7 +734,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
                   obs.faults_after_restart = static_cast<uint32_t>(m.faults);
                 }
               };
-              say(spec.name + fmt(": bridge restarted at %.2f s", t));
+              say(spec.name + strfmt(": bridge restarted at %.2f s", t));
             }
           }
           const bool steps_over = sc.next >= sc.loads.size() && sc.step_t0 < 0 && (spec.kind != ScenarioKind::kPushBeyond || (sc.push_done && sc.push_t0 < 0));

@@ -14,6 +14,7 @@
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/hand_text.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
+#include "softgrasp/common/strfmt.hpp"
 #include "softgrasp/hand_status_t.hpp"
 #include "softgrasp/io/plot.hpp"
 #include "softgrasp/load_test_event_t.hpp"
@@ -23,12 +24,6 @@ extern "C" {
 
 namespace softgrasp::hil {
 namespace {
-
-std::string f1(const char* f, double a) {
-  char b[256];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
 
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -217,7 +212,7 @@ nlohmann::json hil_report_json(const std::vector<ScenarioResult>& results, const
 
 std::string hil_summary(const ScenarioResult& r) {
   const Observation& o = r.obs;
-  std::string s = "scenario " + r.spec.name + ": " + (r.verdict.passed ? "PASS" : "FAIL") + " (" + r.verdict.outcome + ")" + f1(", %.1f s\n", r.seconds);
+  std::string s = "scenario " + r.spec.name + ": " + (r.verdict.passed ? "PASS" : "FAIL") + " (" + r.verdict.outcome + ")" + strfmt(", %.1f s\n", r.seconds);
   s += "  finger  planned [N]  commanded [N]  F/T [N]  true [N]  peak true [N]  limit [N]  peak p0 [kPa]  damage [kPa]\n";
   for (int f = 0; f < o.k; ++f) {
     char b[256];
@@ -228,17 +223,17 @@ std::string hil_summary(const ScenarioResult& r) {
   }
   int held = 0;
   for (const LoadStep& l : o.loads) held += l.held ? 1 : 0;
-  s += "  loads held " + std::to_string(held) + "/" + std::to_string(o.loads.size()) + f1("; object max displacement %.2f mm", o.max_displacement_m * 1e3) +
-       f1(", rotation %.4f rad\n", o.max_rotation_rad);
+  s += "  loads held " + std::to_string(held) + "/" + std::to_string(o.loads.size()) + strfmt("; object max displacement %.2f mm", o.max_displacement_m * 1e3) +
+       strfmt(", rotation %.4f rad\n", o.max_rotation_rad);
   const Timing& t = o.timing;
   s += "  latency ";
-  s += t.have_latency ? f1("median %.0f us", t.latency_median_us) + f1(", p99 %.0f us", t.latency_p99_us) : std::string("-");
+  s += t.have_latency ? strfmt("median %.0f us", t.latency_median_us) + strfmt(", p99 %.0f us", t.latency_p99_us) : std::string("-");
   s += "; loop ";
-  s += t.have_loop ? f1("period %.0f us", t.loop_period_median_us) + f1(", jitter (p99-p1) %.0f us", t.loop_jitter_us) + f1(", max %.0f us", t.loop_max_us)
+  s += t.have_loop ? strfmt("period %.0f us", t.loop_period_median_us) + strfmt(", jitter (p99-p1) %.0f us", t.loop_jitter_us) + strfmt(", max %.0f us", t.loop_max_us)
                    : std::string("-");
   s += "; bus load ";
-  s += t.have_bus ? f1("%.1f %% mean", t.bus_load_mean_pct) + f1(", %.1f %% max", t.bus_load_max_pct) : std::string("-");
-  if (o.bus_load_hub_mean_pct >= 0) s += f1(" (hub log %.1f %%)", o.bus_load_hub_mean_pct);
+  s += t.have_bus ? strfmt("%.1f %% mean", t.bus_load_mean_pct) + strfmt(", %.1f %% max", t.bus_load_max_pct) : std::string("-");
+  if (o.bus_load_hub_mean_pct >= 0) s += strfmt(" (hub log %.1f %%)", o.bus_load_hub_mean_pct);
   s += "\n";
   return s;
 }

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "softgrasp/comm/hand_text.hpp"
+#include "softgrasp/common/strfmt.hpp"
 extern "C" {
 #include "softgrasp_fw/hand.h"
 #include "softgrasp_fw/hand_protocol.h"
@@ -13,17 +14,6 @@ extern "C" {
 
 namespace softgrasp::hil {
 namespace {
-
-std::string fmt(const char* f, double a) {
-  char b[200];
-  std::snprintf(b, sizeof b, f, a);
-  return b;
-}
-std::string fmt2(const char* f, double a, double b2) {
-  char b[200];
-  std::snprintf(b, sizeof b, f, a, b2);
-  return b;
-}
 
 // The first transition into `mode` at or after t_s (nullptr when none).
 const StatusEvent* first_into(const Observation& o, int mode, double t_s = -1e9) {
@@ -43,7 +33,7 @@ void common_checks(const Observation& o, Checks& c) {
   std::string d;
   for (int f = 0; f < o.k; ++f) {
     within = within && o.peak_pressure_Pa[f] <= o.damage_pressure_Pa;
-    d += std::string(f ? ", " : "") + "finger " + std::to_string(f) + fmt(" %.3g", o.peak_pressure_Pa[f]) + fmt(" / %.3g Pa", o.damage_pressure_Pa);
+    d += std::string(f ? ", " : "") + "finger " + std::to_string(f) + strfmt(" %.3g", o.peak_pressure_Pa[f]) + strfmt(" / %.3g Pa", o.damage_pressure_Pa);
   }
   if (!(o.damage_pressure_Pa > 0)) d = "no damage limit known (plant report missing)";
   if (!o.have_plant) d = "no plant_state_t heard: no ground truth";
@@ -66,7 +56,7 @@ void fault_in_log(const Observation& o, uint32_t bits, Checks& c) {
 bool only_release_faults(uint32_t seen, uint32_t allowed) { return ((seen & SG_FAULTS_RELEASE) & ~allowed) == 0; }
 
 void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
-  c.add("the fault was injected in HOLD", o.fault_t_s >= 0, o.fault_t_s >= 0 ? fmt("at %.3f s", o.fault_t_s) : "never (the hand did not reach HOLD)");
+  c.add("the fault was injected in HOLD", o.fault_t_s >= 0, o.fault_t_s >= 0 ? strfmt("at %.3f s", o.fault_t_s) : "never (the hand did not reach HOLD)");
   const StatusEvent* r = nullptr;
   for (const StatusEvent& e : o.transitions)
     if (is_fault_release(e) && (e.faults & bit)) {
@@ -74,11 +64,11 @@ void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
       break;
     }
   c.add(std::string("RELEASE for ") + comm::fault_names(bit), r != nullptr,
-        r ? fmt("at %.3f s", r->t_s) + ", faults " + comm::fault_names(r->faults) + ", fingers " + std::to_string(r->fault_fingers)
+        r ? strfmt("at %.3f s", r->t_s) + ", faults " + comm::fault_names(r->faults) + ", fingers " + std::to_string(r->fault_fingers)
           : "no RELEASE with that fault bit (faults seen: " + comm::fault_names(o.faults_seen) + ")");
   if (r && finger >= 0)
     c.add("the fault names finger " + std::to_string(finger), (r->fault_fingers >> finger) & 1, "fault fingers " + std::to_string(r->fault_fingers));
-  if (r) c.add("after the fault was injected", o.fault_t_s >= 0 && r->t_s >= o.fault_t_s, fmt2("injected %.3f s, released %.3f s", o.fault_t_s, r->t_s));
+  if (r) c.add("after the fault was injected", o.fault_t_s >= 0 && r->t_s >= o.fault_t_s, strfmt("injected %.3f s, released %.3f s", o.fault_t_s, r->t_s));
   c.add("no other RELEASE-class fault", only_release_faults(o.faults_seen, bit), "faults seen " + comm::fault_names(o.faults_seen));
   if (r) c.add("then IDLE after the release", first_into(o, SG_MODE_IDLE, r->t_s) != nullptr);
   fault_in_log(o, bit, c);
@@ -176,7 +166,7 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       int held = 0;
       for (const LoadStep& l : o.loads) held += l.held ? 1 : 0;
       const std::string held_text = std::to_string(held) + " of " + std::to_string(o.loads.size()) +
-                                    fmt(", max displacement %.2f mm", o.max_displacement_m * 1e3) + fmt(", max rotation %.3f rad", o.max_rotation_rad);
+                                    strfmt(", max displacement %.2f mm", o.max_displacement_m * 1e3) + strfmt(", max rotation %.3f rad", o.max_rotation_rad);
       if (opt.control_asserts)
         c.add("every load of the set held", !o.loads.empty() && held == static_cast<int>(o.loads.size()), held_text);
       else
@@ -190,7 +180,7 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
         c.add(opt.control_asserts ? "the F/T sensors read the true normal force in the unloaded hold"
                                   : "the F/T sensors against the true normal force (reported, not asserted: 10 Hz telemetry under the emulator)",
               !opt.control_asserts || worst_sensor <= opt.sensor_tol,
-              fmt("worst |F/T - true| / true %.1f %%", 100 * worst_sensor) + fmt(", tolerance %.0f %%", 100 * opt.sensor_tol));
+              strfmt("worst |F/T - true| / true %.1f %%", 100 * worst_sensor) + strfmt(", tolerance %.0f %%", 100 * opt.sensor_tol));
         double worst = 0, worst_true = 0;
         for (int f = 0; f < o.k; ++f) {
           const double want = o.commanded_fn_N[f] > 0 ? o.commanded_fn_N[f] : o.planned_fn_N[f];
@@ -201,15 +191,15 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
         c.add(opt.control_asserts ? "measured normal forces near the commanded ones in the unloaded hold"
                                   : "measured normal forces in the unloaded hold (tracking reported, not asserted: the emulator's loop rates)",
               !opt.control_asserts || worst <= opt.force_tol,
-              fmt("worst |measured - commanded| / commanded %.0f %%", 100 * worst) + fmt(" (true %.0f %%)", 100 * worst_true) +
-                  fmt(", tolerance %.0f %%", 100 * opt.force_tol));
+              strfmt("worst |measured - commanded| / commanded %.0f %%", 100 * worst) + strfmt(" (true %.0f %%)", 100 * worst_true) +
+                  strfmt(", tolerance %.0f %%", 100 * opt.force_tol));
       } else {
         c.add("measured normal forces near the plan in the unloaded hold", false, "no samples in the unloaded hold");
       }
       // The latency, jitter and bus-load goals are benchmark figures (softgrasp-hil --bench,
       // make bench), not verdicts: that they were measured is.
       c.add("the plant measured latency, loop timing and bus load", o.timing.have_latency && o.timing.have_loop && o.timing.have_bus,
-            fmt2("latency p99 %.0f us, loop jitter %.0f us", o.timing.latency_p99_us, o.timing.loop_jitter_us));
+            strfmt("latency p99 %.0f us, loop jitter %.0f us", o.timing.latency_p99_us, o.timing.loop_jitter_us));
       v.outcome = o.run_exit == 0 ? std::to_string(held) + "/" + std::to_string(o.loads.size()) + " loads held, released" : "run failed: " + o.run_message;
       break;
     }
@@ -232,14 +222,14 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       const bool silent_release = r && (r->faults & SG_FAULT_FT_SILENT) && only_release_faults(o.faults_seen, SG_FAULT_FT_SILENT);
       if (silent_release) fault_in_log(o, SG_FAULT_FT_SILENT, c);
       c.add("held without fault, or RELEASE for FT_SILENT only", clean_hold || silent_release,
-            clean_hold ? "held through the load set" : "faults seen " + comm::fault_names(o.faults_seen) + (r ? fmt(", released at %.3f s", r->t_s) : ", no fault release"));
+            clean_hold ? "held through the load set" : "faults seen " + comm::fault_names(o.faults_seen) + (r ? strfmt(", released at %.3f s", r->t_s) : ", no fault release"));
       c.add("no force-limit or servo fault", (o.faults_seen & (SG_FAULT_FORCE_LIMIT | SG_FAULT_SERVO_ERROR | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM)) == 0,
             comm::fault_names(o.faults_seen));
       const double n = static_cast<double>(o.hub_received);
       const double ratio = n > 0 ? static_cast<double>(o.hub_dropped) / n : 0;
       const double sigma = n > 0 ? std::sqrt(kCanDropP * (1 - kCanDropP) / n) : 1;
       c.add("the hub dropped 10 % of the frames", n >= 100 && std::fabs(ratio - kCanDropP) <= 4 * sigma,
-            std::to_string(o.hub_dropped) + " of " + std::to_string(o.hub_received) + fmt(" = %.2f %%", 100 * ratio) + fmt(" (4 sigma %.2f %%)", 400 * sigma));
+            std::to_string(o.hub_dropped) + " of " + std::to_string(o.hub_received) + strfmt(" = %.2f %%", 100 * ratio) + strfmt(" (4 sigma %.2f %%)", 400 * sigma));
       v.outcome = clean_hold ? "held through 10 % loss" : r ? "released for " + comm::fault_names(r->faults) : "no release";
       break;
     }
@@ -276,15 +266,15 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       c.add("no RELEASE-class fault", (o.faults_seen & SG_FAULTS_RELEASE) == 0, comm::fault_names(o.faults_seen));
       fault_in_log(o, SG_FAULT_SETPOINT_STALE, c);
       c.add("the failsafe times were measured on the bus", o.stale_hold_after_ms >= 0 && o.stale_release_after_ms >= 0,
-            fmt2("HOLD %.1f ms, RELEASE %.1f ms after the last COMMAND", o.stale_hold_after_ms, o.stale_release_after_ms));
+            strfmt("HOLD %.1f ms, RELEASE %.1f ms after the last COMMAND", o.stale_hold_after_ms, o.stale_release_after_ms));
       if (opt.timing_asserts) {
         // The firmware counts whole ticks of 1 ms (> 100 ms: from 101 ms); the frames reach the
         // hub within a tick; a desktop scheduler adds a little: 30 ms of slack.
-        c.add("HOLD 100 ms after the last COMMAND", o.stale_hold_after_ms >= 100 && o.stale_hold_after_ms <= 130, fmt("%.1f ms", o.stale_hold_after_ms));
+        c.add("HOLD 100 ms after the last COMMAND", o.stale_hold_after_ms >= 100 && o.stale_hold_after_ms <= 130, strfmt("%.1f ms", o.stale_hold_after_ms));
         c.add("RELEASE 1000 ms after the last COMMAND", o.stale_release_after_ms >= 1000 && o.stale_release_after_ms <= 1030,
-              fmt("%.1f ms", o.stale_release_after_ms));
+              strfmt("%.1f ms", o.stale_release_after_ms));
       }
-      v.outcome = h && r ? fmt2("HOLD after %.0f ms, RELEASE after %.0f ms", o.stale_hold_after_ms, o.stale_release_after_ms) : "failsafe sequence not seen";
+      v.outcome = h && r ? strfmt("HOLD after %.0f ms, RELEASE after %.0f ms", o.stale_hold_after_ms, o.stale_release_after_ms) : "failsafe sequence not seen";
       break;
     }
     case ScenarioKind::kPushBeyond: {
@@ -293,10 +283,10 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       sg_hand_config_t hc;
       sg_hand_default_config(&hc);
       const bool bounded = o.peak_fn_meas_N[f] <= hc.sup.force_hard_ratio * o.limit_fn_N[f];
-      c.add("the push exceeded the planned load set", o.push_N > 0, fmt("%.2f N", o.push_N));
+      c.add("the push exceeded the planned load set", o.push_N > 0, strfmt("%.2f N", o.push_N));
       c.add("force limiting acts: FORCE_LIMIT, or the measured force kept within 1.25 x the limit", tripped || bounded,
             (tripped ? std::string("FORCE_LIMIT raised; ") : std::string("")) +
-                fmt2("finger 0 measured peak %.2f N, limit %.2f N", o.peak_fn_meas_N[f], o.limit_fn_N[f]));
+                strfmt("finger 0 measured peak %.2f N, limit %.2f N", o.peak_fn_meas_N[f], o.limit_fn_N[f]));
       // Other faults (a servo or sensor the plant answered late while the object was knocked
       // about) end in RELEASE too, which is safe: said in the outcome, not asserted.
       const uint32_t other = o.faults_seen & SG_FAULTS_RELEASE & ~SG_FAULT_FORCE_LIMIT;

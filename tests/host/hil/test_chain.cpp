@@ -9,16 +9,14 @@
 // Needs root for the namespace; without it the chain part says it is skipped and why.
 #include "sg_test.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <fstream>
 #include <sstream>
 
-extern char** environ;
+#include "softgrasp/hil/process.hpp"
 
 static std::string scratch() {
   static std::string dir;
@@ -29,44 +27,23 @@ static std::string scratch() {
   return dir;
 }
 
-static std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using softgrasp::hil::slurp_file;
 
-// Runs a program to completion (bounded: SIGKILL after limit_s), output into files.
+// Runs a program to completion, output into files; after limit_s it gets SIGINT (softgrasp-hil
+// stops its children and deletes its namespace on SIGINT), 30 s later SIGKILL, and 124.
 static int run(const std::vector<std::string>& args, std::string* out, std::string* err, double limit_s = 120) {
-  const std::string o = scratch() + "/cmd.out", e = scratch() + "/cmd.err";
-  std::vector<std::string> a = args;
-  std::vector<char*> argv;
-  for (std::string& s : a) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, o.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, e.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
-  int st = 0;
-  for (int i = 0; i < static_cast<int>(limit_s * 100); ++i) {
-    if (waitpid(pid, &st, WNOHANG) == pid) {
-      if (out) *out = slurp(o);
-      if (err) *err = slurp(e);
-      return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-    }
-    usleep(10000);
+  softgrasp::hil::Process p;
+  try {
+    p.start(args, scratch() + "/cmd.out", scratch() + "/cmd.err", args.at(0));
+  } catch (const std::exception&) {
+    return -1;
   }
-  kill(pid, SIGINT);  // softgrasp-hil stops its children and deletes its namespace on SIGINT
-  for (int i = 0; i < 3000 && waitpid(pid, &st, WNOHANG) != pid; ++i) usleep(10000);
-  kill(pid, SIGKILL);
-  waitpid(pid, &st, 0);
-  if (out) *out = slurp(o);
-  if (err) *err = slurp(e);
-  return 124;
+  int rc = 124;
+  if (p.wait_exit(limit_s)) rc = p.status();
+  else p.stop(SIGINT, 30.0);
+  if (out) *out = p.out();
+  if (err) *err = p.err();
+  return rc;
 }
 
 static const std::string kHil = std::string(SOFTGRASP_BIN_DIR) + "/softgrasp-hil";
@@ -136,7 +113,7 @@ static void every_scenario_runs_on_the_real_chain(void** state) {
   const size_t last = out.rfind("hil: ");
   assert_true(last != std::string::npos);
   assert_string_equal(out.substr(last).c_str(), "hil: 7 passed, 0 failed\n");
-  const nlohmann::json rep = nlohmann::json::parse(slurp(dir + "/hil_report.json"));
+  const nlohmann::json rep = nlohmann::json::parse(slurp_file(dir + "/hil_report.json"));
   assert_int_equal(rep["passed"].get<int>(), 7);
   assert_int_equal(static_cast<int>(rep["scenarios"].size()), 7);
   for (const nlohmann::json& s : rep["scenarios"]) {
