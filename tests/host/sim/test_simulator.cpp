@@ -83,14 +83,20 @@ Rig incline_rig(const Eigen::Vector3d& g_W, double mu, double m_tip, double beta
 
 }  // namespace
 
-static void free_fall(void**) {
-  HandModel h;
+// Fixture: a 0.2 kg sphere of radius 40 mm with one finger 5 m away (it never touches).
+static SimObject far_sphere(HandModel& h) {
   h.name = "far";
   h.fingers.push_back(cartesian_tip(Eigen::Vector3d(5, 5, 5), 0.05, kTipMat));
   SimObject o;
   o.shape = make_superquadric({0.04, 0.04, 0.04}, 1, 1);
   o.material = ElasticMaterial{2e6, 0.35};
   o.body = make_rigid_body(0.2, inertia_kg_m2(o.shape, 0.2));
+  return o;
+}
+
+static void free_fall(void**) {
+  HandModel h;
+  const SimObject o = far_sphere(h);
   const SimModel m = make_sim_model(h, o, ContactParams{}, Eigen::Vector3d(0, 0, -kG));
   SimData d = make_sim_data(m, std::make_shared<ZeroController>());
   RigidBodyState s0;
@@ -118,12 +124,7 @@ struct SpringAndTorque final : ObjectWrench {
 
 static void object_wrench_enters_the_object_dynamics(void**) {
   HandModel h;
-  h.name = "far";
-  h.fingers.push_back(cartesian_tip(Eigen::Vector3d(5, 5, 5), 0.05, kTipMat));
-  SimObject o;
-  o.shape = make_superquadric({0.04, 0.04, 0.04}, 1, 1);
-  o.material = ElasticMaterial{2e6, 0.35};
-  o.body = make_rigid_body(0.2, inertia_kg_m2(o.shape, 0.2));
+  const SimObject o = far_sphere(h);
   const SimModel m = make_sim_model(h, o, ContactParams{}, Eigen::Vector3d::Zero());
   SimData d = make_sim_data(m, std::make_shared<ZeroController>());
   auto w = std::make_shared<SpringAndTorque>();
