@@ -146,7 +146,8 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   for (size_t s = 0; s < plan.local_optima.size(); ++s) {
     const LocalOptimum& o = plan.local_optima[s];
     lo.push_back({{"status", o.status}, {"converged", o.converged}, {"nlp_value", json_number(o.nlp_value)},
-                  {"quality", json_number(plan.local_quality[s])}, {"iterations", o.iterations}});
+                  {"quality", json_number(plan.local_quality[s])}, {"iterations", o.iterations}, {"rounds", o.rounds},
+                  {"active_loads", o.active_loads}, {"seconds", o.seconds}});
   }
   j["local_optima"] = lo;
   if (plan.hold.evaluated) j["preload"] = hold_json(setup, plan);

@@ -13,7 +13,8 @@ constexpr double kFdStep = 1e-6;       // central difference step of the scalars
 
 ContactLayout::ContactLayout(const SynthesisProblem& pr, const std::vector<SurfacePoint>& start, int first_col,
                              Scalars scalars, bool differentiate)
-    : pr_(pr), surf_(object_surface(pr.object)), scalars_(std::move(scalars)), differentiate_(differentiate), start_(start) {
+    : pr_(pr), surf_(object_surface(pr.object)), scalars_(std::move(scalars)), differentiate_(differentiate), start_(start),
+      first_col_(first_col) {
   const size_t k = static_cast<size_t>(pr.k);
   std::vector<bool> fixed(k, false);
   for (const auto& f : pr.fixed) fixed[static_cast<size_t>(f.index)] = true;
@@ -29,32 +30,48 @@ ContactLayout::ContactLayout(const SynthesisProblem& pr, const std::vector<Surfa
 }
 
 void ContactLayout::update(const double* x) {
-  for (int i = 0; i < k(); ++i) {
-    LayoutContact& s = contacts_[static_cast<size_t>(i)];
+  // Ipopt evaluates the constraints, the Jacobian and the Hessian at the same iterate: the
+  // geometry (and the scalars, Hertz contact ellipses with elliptic integrals) once per iterate.
+  bool same = cached_;
+  for (int i = 0; i < k() && same; ++i) {
     const int c = col(i);
-    if (c < 0) {
-      s.sp = start_[static_cast<size_t>(i)];
-      s.dp.setZero();
-      s.dnu.setZero();
-    } else {
-      const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
-      const ChartPoint cp = surf_->chart_point(ch, x[c], x[c + 1]);
-      s.sp = cp.sp;
-      s.dp = cp.dp_dab;
-      s.dnu = -cp.dn_dab;
-    }
-    s.p = s.sp.p_B_m;
-    s.nu = -s.sp.n_B;
-    s.s = scalars_ ? scalars_(s.sp) : Eigen::VectorXd();
-    s.ds.setZero(s.s.size(), 2);
-    if (c >= 0 && differentiate_) {
-      const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
-      for (int d = 0; d < 2; ++d) {
-        const double h = kFdStep;
-        const Eigen::VectorXd up = scalars_(surf_->chart_point(ch, x[c] + (d == 0 ? h : 0), x[c + 1] + (d == 1 ? h : 0)).sp);
-        const Eigen::VectorXd dn = scalars_(surf_->chart_point(ch, x[c] - (d == 0 ? h : 0), x[c + 1] - (d == 1 ? h : 0)).sp);
-        s.ds.col(d) = (up - dn) / (2 * h);
-      }
+    if (c >= 0) same = x[c] == last_[static_cast<size_t>(c - first_col_)] && x[c + 1] == last_[static_cast<size_t>(c + 1 - first_col_)];
+  }
+  if (same) return;
+  last_.assign(static_cast<size_t>(n_cols_), 0.0);
+  for (int i = 0; i < k(); ++i) {
+    update_contact(i, x);
+    const int c = col(i);
+    if (c >= 0) { last_[static_cast<size_t>(c - first_col_)] = x[c]; last_[static_cast<size_t>(c + 1 - first_col_)] = x[c + 1]; }
+  }
+  cached_ = true;
+}
+
+void ContactLayout::update_contact(int i, const double* x) {
+  LayoutContact& s = contacts_[static_cast<size_t>(i)];
+  const int c = col(i);
+  if (c < 0) {
+    s.sp = start_[static_cast<size_t>(i)];
+    s.dp.setZero();
+    s.dnu.setZero();
+  } else {
+    const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
+    const ChartPoint cp = surf_->chart_point(ch, x[c], x[c + 1]);
+    s.sp = cp.sp;
+    s.dp = cp.dp_dab;
+    s.dnu = -cp.dn_dab;
+  }
+  s.p = s.sp.p_B_m;
+  s.nu = -s.sp.n_B;
+  s.s = scalars_ ? scalars_(s.sp) : Eigen::VectorXd();
+  s.ds.setZero(s.s.size(), 2);
+  if (c >= 0 && differentiate_) {
+    const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
+    for (int d = 0; d < 2; ++d) {
+      const double h = kFdStep;
+      const Eigen::VectorXd up = scalars_(surf_->chart_point(ch, x[c] + (d == 0 ? h : 0), x[c + 1] + (d == 1 ? h : 0)).sp);
+      const Eigen::VectorXd dn = scalars_(surf_->chart_point(ch, x[c] - (d == 0 ? h : 0), x[c + 1] - (d == 1 ? h : 0)).sp);
+      s.ds.col(d) = (up - dn) / (2 * h);
     }
   }
 }

@@ -62,8 +62,13 @@ class ContactLayout {
   int col(int i) const { return col_[static_cast<size_t>(i)]; }  ///< first of (a_i, b_i); -1 when fixed
   const LayoutContact& operator[](int i) const { return contacts_[static_cast<size_t>(i)]; }
 
-  /// Geometry (and scalars) at x, the program's whole variable vector.
+  /// Geometry (and scalars) at x, the program's whole variable vector (nothing is recomputed
+  /// when x's chart coordinates are those of the last update).
   void update(const double* x);
+  /// Contact i alone at x (a finite-difference probe along i's coordinates; the other
+  /// contacts, and the cache of update(), are left as they are: probe, then call it again at
+  /// the iterate to restore).
+  void update_contact(int i, const double* x);
   std::vector<SurfacePoint> points() const;
   /// Chart bounds of the layout's columns.
   void set_bounds(double* xl, double* xu) const;
@@ -87,6 +92,9 @@ class ContactLayout {
   std::vector<int> col_;
   int n_cols_ = 0;
   std::vector<LayoutContact> contacts_;
+  int first_col_ = 0;
+  bool cached_ = false;
+  std::vector<double> last_;     ///< chart coordinates of the last update()
 };
 
 }  // namespace softgrasp

@@ -20,6 +20,9 @@ using Ipopt::Index;
 using Ipopt::Number;
 
 constexpr double kIpoptInf = 1e19;         // Ipopt's "infinity" for bounds
+// Central-difference step of the Hessian's chart columns [chart units, ~rad]: the truncation
+// error (h^2 ~ 1e-10) and the rounding error (eps/h ~ 1e-11) are balanced near here.
+constexpr double kHessianStep = 1e-5;
 
 inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
@@ -31,8 +34,8 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
   friend class SynthesisTnlp<SynthesisNlp>;
 
  public:
-  SynthesisNlp(const SynthesisProblem& pr, const std::vector<SurfacePoint>& start)
-      : pr_(pr), k_(pr.k), L_(static_cast<int>(pr.loads.size())),
+  SynthesisNlp(const SynthesisProblem& pr, const std::vector<SurfacePoint>& start, std::vector<Vector6d> loads)
+      : pr_(pr), k_(pr.k), L_(static_cast<int>(loads.size())), loads_(std::move(loads)),
         damage_(std::isfinite(pr.object.damage.max_pressure_Pa) || std::isfinite(pr.object.damage.max_normal_force_N)),
         layout_(pr, start, 0, damage_ ? ContactLayout::Scalars([this](const SurfacePoint& sp) {
                   return Eigen::VectorXd::Constant(1, fn_max_at(sp));
@@ -44,7 +47,10 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
     f0_ = layout_.n_cols();
     t_ = f0_ + L_ * k_ * df_;
     n_ = t_ + 1;
+    pc_ = 3 + (damage_ ? 1 : 0) + (soft_ ? 2 : 0);
+    block_ = 6 + k_ * pc_ + (l2_ ? 1 : 0);
     x0_.assign(static_cast<size_t>(n_), 0.0);
+    jacobian(nullptr, &jac_r_, &jac_c_, nullptr);
   }
 
   /// Torsion coefficients of soft contacts [m], frozen for this solve.
@@ -65,10 +71,10 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     n = n_;
     m = count_rows();
-    std::vector<Index> r, c;
-    jacobian(nullptr, &r, &c, nullptr);
-    nnz_jac = static_cast<Index>(r.size());
-    nnz_h = 0;
+    nnz_jac = static_cast<Index>(jac_r_.size());
+    std::vector<Index> hr, hc;
+    hessian(nullptr, nullptr, &hr, &hc, nullptr);
+    nnz_h = static_cast<Index>(hr.size());
     style = TNLP::C_STYLE;
     return true;
   }
@@ -111,6 +117,21 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
   /// The contact layout at x (SynthesisTnlp's hook before the Jacobian's values).
   void prepare(const Number* x) { layout_.update(x); }
 
+  // The exact Hessian of the Lagrangian sum_r lambda_r g_r (the objective t is linear).
+  bool eval_h(Index, const Number* x, bool, Number, Index, const Number* lambda, bool, Index nele, Index* iRow,
+              Index* jCol, Number* values) override {
+    std::vector<Index> r, c;
+    std::vector<Number> v;
+    if (!values) {
+      hessian(nullptr, nullptr, &r, &c, nullptr);
+      for (Index e = 0; e < nele; ++e) { iRow[e] = r[static_cast<size_t>(e)]; jCol[e] = c[static_cast<size_t>(e)]; }
+      return true;
+    }
+    hessian(x, lambda, nullptr, nullptr, &v);
+    for (Index e = 0; e < nele; ++e) values[e] = v[static_cast<size_t>(e)];
+    return true;
+  }
+
  private:
   double fn_max_at(const SurfacePoint& sp) const {
     return make_surface_contact(pr_.object, pr_.tip, sp, pr_.mu, ContactModel::kPoint).frame.fn_max_N;
@@ -145,7 +166,7 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
   void constraints(const double* x, double* g, Index m) const {
     Index r = 0;
     for (int j = 0; j < L_; ++j) {
-      const Vector6d& w = pr_.loads[static_cast<size_t>(j)].w_B;
+      const Vector6d& w = loads_[static_cast<size_t>(j)];
       Eigen::Vector3d F = w.head<3>(), T = w.tail<3>();
       for (int i = 0; i < k_; ++i) {
         const LayoutContact& s = layout_[i];
@@ -270,20 +291,86 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
     layout_.jacobian(static_cast<int>(r), have, tr);
   }
 
+  int cone_row(int j, int i) const { return j * block_ + 6 + i * pc_; }
+  int sigma_row(int j, int i) const { return cone_row(j, i) + 2 + (damage_ ? 1 : 0); }
+
+  // The Lagrangian's Hessian, lower triangle, triplets in one fixed order (x == nullptr:
+  // structure only). Its blocks:
+  //  - forces x forces, exact: the cone rows (1 + mu^2)(nu.f)^2 - |f|^2 give
+  //    lambda (2 (1 + mu^2) nu nu^T - 2 I); l2: sigma^2 - |f|^2 gives 2 lambda and -2 lambda I;
+  //    every other row is linear in the forces.
+  //  - the columns of the chart coordinates (a_i, b_i) against every variable: central
+  //    differences of J(x)^T lambda along (a_i, b_i), J the exact Jacobian above. The geometry's
+  //    second derivatives (d2p, d2nu, the damage limit's curvature dependence) enter only here,
+  //    and the coupling of (a_i, b_i) reaches only contact i's own forces and the chart block.
+  void hessian(const double* x, const double* lambda, std::vector<Index>* rows, std::vector<Index>* cols,
+               std::vector<Number>* vals) {
+    const Triplets tr{rows, cols, vals};
+    const bool have = x != nullptr;
+    std::vector<double> dcol;  // f0_ columns of n_: d(J^T lambda)/d x_c
+    if (have && f0_ > 0) {
+      dcol.assign(static_cast<size_t>(f0_) * static_cast<size_t>(n_), 0.0);
+      std::vector<double> xp(x, x + n_);
+      std::vector<Number> v;
+      layout_.update(x);
+      for (int i = 0; i < k_; ++i) {
+        const int ac = layout_.col(i);
+        if (ac < 0) continue;
+        for (int c = ac; c < ac + 2; ++c) {
+          for (const double sgn : {1.0, -1.0}) {
+            xp[static_cast<size_t>(c)] = x[c] + sgn * kHessianStep;
+            layout_.update_contact(i, xp.data());  // only contact i moves along x_c
+            v.clear();
+            jacobian(xp.data(), nullptr, nullptr, &v);
+            double* col = dcol.data() + static_cast<size_t>(c) * static_cast<size_t>(n_);
+            const double w = sgn / (2 * kHessianStep);
+            for (size_t e = 0; e < v.size(); ++e) col[jac_c_[e]] += w * v[e] * lambda[jac_r_[e]];
+          }
+          xp[static_cast<size_t>(c)] = x[c];
+        }
+        layout_.update_contact(i, x);
+      }
+    }
+    auto fd = [&](int r, int c) { return have ? dcol[static_cast<size_t>(c) * static_cast<size_t>(n_) + static_cast<size_t>(r)] : 0.0; };
+    for (int c = 0; c < f0_; ++c)
+      for (int r = c; r < f0_; ++r) tr.put(r, c, have ? 0.5 * (fd(r, c) + fd(c, r)) : 0.0);
+    const int nf = 3 + (soft_ ? 1 : 0);
+    for (int i = 0; i < k_; ++i) {
+      const int ac = layout_.col(i);
+      if (ac < 0) continue;
+      for (int d = 0; d < 2; ++d)
+        for (int j = 0; j < L_; ++j)
+          for (int q = 0; q < nf; ++q) tr.put(fcol(j, i) + q, ac + d, fd(fcol(j, i) + q, ac + d));
+    }
+    const double c1 = 1 + pr_.mu * pr_.mu;
+    for (int j = 0; j < L_; ++j)
+      for (int i = 0; i < k_; ++i) {
+        const int fc = fcol(j, i);
+        const double lc = have ? lambda[cone_row(j, i)] : 0.0, ls = have && l2_ ? lambda[sigma_row(j, i)] : 0.0;
+        const Eigen::Vector3d nu = have ? layout_[i].nu : Eigen::Vector3d::Zero();
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b <= a; ++b)
+            tr.put(fc + a, fc + b, lc * (2 * c1 * nu[a] * nu[b] - (a == b ? 2.0 : 0.0)) - (a == b ? 2 * ls : 0.0));
+        if (l2_) tr.put(fc + df_ - 1, fc + df_ - 1, 2 * ls);
+      }
+  }
+
   const SynthesisProblem& pr_;
   int k_, L_;
+  std::vector<Vector6d> loads_;
   bool damage_ = false;
   mutable ContactLayout layout_;
   std::vector<double> mu_t_;
   bool soft_ = false, l2_ = false;
-  int df_ = 3, f0_ = 0, t_ = 0, n_ = 0;
+  int df_ = 3, f0_ = 0, t_ = 0, n_ = 0, pc_ = 3, block_ = 6;
   std::vector<double> x0_;
+  std::vector<Index> jac_r_, jac_c_;  ///< the Jacobian's pattern, in jacobian()'s order
 };
 
-// Start forces: each load's optimal forces at the start grasp (dedicated solver), so the NLP
-// starts feasible wherever the start is; torsion coefficients from those forces.
-void start_forces(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts, SynthesisNlp& nlp,
-                  std::vector<double>& mu_t, double& t0) {
+// Start forces: each active load's optimal forces at the start grasp (dedicated solver), so the
+// NLP starts feasible wherever the start is; torsion coefficients from those forces.
+void start_forces(const SynthesisProblem& pr, const std::vector<Vector6d>& loads, const std::vector<SurfacePoint>& pts,
+                  SynthesisNlp& nlp, std::vector<double>& mu_t, double& t0) {
   const GraspModel model = make_grasp_model(pr, pts);
   ForceSolverWorkspace ws(pr.k);
   EvalOptions eo;
@@ -293,8 +380,8 @@ void start_forces(const SynthesisProblem& pr, const std::vector<SurfacePoint>& p
   std::vector<double>& x = nlp.x0();
   std::vector<double> fn_peak(static_cast<size_t>(pr.k), 0.0);
   t0 = 0;
-  for (size_t j = 0; j < pr.loads.size(); ++j) {
-    const SolveStatus st = solve_load(model, pr.loads[j].w_B, eo, ws, scratch, sol);
+  for (size_t j = 0; j < loads.size(); ++j) {
+    const SolveStatus st = solve_load(model, loads[j], eo, ws, scratch, sol);
     double sum = 0;
     for (int i = 0; i < pr.k; ++i) {
       const int c = nlp.fcol(static_cast<int>(j), i);
@@ -322,33 +409,109 @@ void start_forces(const SynthesisProblem& pr, const std::vector<SurfacePoint>& p
 
 }  // namespace
 
+std::vector<double> load_values_N(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts) {
+  const GraspModel model = make_grasp_model(pr, pts);
+  ForceSolverWorkspace ws(pr.k);
+  EvalOptions eo;
+  eo.compute_margin = false;
+  ForceProblem scratch;
+  ForceSolution sol;
+  std::vector<double> v(pr.loads.size(), kInf);
+  for (size_t j = 0; j < pr.loads.size(); ++j)
+    if (solve_load(model, pr.loads[j].w_B, eo, ws, scratch, sol) == SolveStatus::kOptimal) v[j] = sol.value;
+  return v;
+}
+
+namespace {
+
+// Loads by decreasing value (an unresisted load first).
+std::vector<int> by_value(const std::vector<double>& v) {
+  std::vector<int> order(v.size());
+  for (size_t j = 0; j < v.size(); ++j) order[j] = static_cast<int>(j);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return v[static_cast<size_t>(a)] > v[static_cast<size_t>(b)]; });
+  return order;
+}
+
+}  // namespace
+
 LocalOptimum optimise_contacts(const SynthesisProblem& problem, const std::vector<SurfacePoint>& start,
                                const ContinuousOptions& options) {
   check_synthesis_problem(problem);
   LocalOptimum best;
   best.points = start;
   std::vector<SurfacePoint> pts = start;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = make_synthesis_ipopt(options.max_iterations, options.tol, options.print_level);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app =
+      make_synthesis_ipopt(options.max_iterations, options.tol, options.print_level, options.exact_hessian);
   if (!Ipopt::IsValid(app)) { best.status = "ipopt-init-failed"; return best; }
-  for (int round = 0; round <= options.max_recentres; ++round) {
+  const int L = static_cast<int>(problem.loads.size());
+  // The starting active set: the worst loads at the start grasp (2 k_free + 1 of them at most
+  // bind at a vertex of the min-max in 2 k_free chart coordinates), or every load.
+  std::vector<char> in(static_cast<size_t>(L), 0);
+  std::vector<int> active;
+  {
+    const std::vector<double> v = load_values_N(problem, pts);
+    const std::vector<int> order = by_value(v);
+    const int n0 = options.exchange ? std::min(L, std::max(options.initial_active_loads, 1)) : L;
+    const double vmax = v[static_cast<size_t>(order.front())];
+    for (int q = 0; q < L; ++q) {
+      const int j = order[static_cast<size_t>(q)];
+      if (q >= n0 && !(v[static_cast<size_t>(j)] >= options.initial_active_fraction * vmax)) break;
+      active.push_back(j);
+      in[static_cast<size_t>(j)] = 1;
+    }
+  }
+  for (int round = 0; round < options.max_rounds; ++round) {
+    std::vector<Vector6d> w;
+    for (int j : active) w.push_back(problem.loads[static_cast<size_t>(j)].w_B);
     std::vector<double> mu_t;
     double t0 = 0;
-    Ipopt::SmartPtr<SynthesisNlp> nlp = new SynthesisNlp(problem, pts);
-    start_forces(problem, pts, *nlp, mu_t, t0);
+    Ipopt::SmartPtr<SynthesisNlp> nlp = new SynthesisNlp(problem, pts, w);
+    start_forces(problem, w, pts, *nlp, mu_t, t0);
     nlp->set_torsion_coefficients(mu_t);
     const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(nlp)));
     const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics();
     if (Ipopt::IsValid(stats)) best.iterations += stats->IterationCount();
     best.status = ipopt_word(st);
-    const bool ok = ipopt_solved(st);
-    if (!ok || nlp->solution().empty()) { best.converged = false; return best; }
+    best.rounds = round + 1;
+    best.active_loads = static_cast<int>(active.size());
+    if (nlp->solution().empty()) { best.converged = false; return best; }
+    if (!ipopt_solved(st)) {
+      // A program that stalls (the barrier jams at a kink of the chart or of the min-max) is
+      // restarted from its last iterate, with charts centred there and the load set refreshed,
+      // when that iterate holds its active loads; else the start ends unconverged.
+      const std::vector<SurfacePoint> last = nlp->points_at(nlp->solution().data());
+      if (best.restarts >= options.max_restarts || !layout_admissible(problem, last)) { best.converged = false; return best; }
+      ++best.restarts;
+      pts = last;
+      best.points = pts;
+      continue;
+    }
     pts = nlp->points_at(nlp->solution().data());
     best.points = pts;
     best.nlp_value = nlp->final_value();
-    best.converged = true;
-    best.recentres = round;
-    if (!nlp->chart_active(nlp->solution().data())) break;
+    // The exchange (semi-infinite programming, Hettich & Kortanek, SIAM Review 35(3), 1993):
+    // the program over the active loads is a relaxation; every load is evaluated exactly at its
+    // solution, and the loads it violates join the active set for the next round.
+    std::vector<int> add;
+    if (options.exchange && static_cast<int>(active.size()) < L) {
+      const std::vector<double> v = load_values_N(problem, pts);
+      const double bar = best.nlp_value * (1 + options.exchange_tol) + 1e-9;
+      for (int j : by_value(v)) {
+        if (!(v[static_cast<size_t>(j)] > bar)) break;
+        if (!in[static_cast<size_t>(j)] && static_cast<int>(add.size()) < options.max_added_loads) add.push_back(j);
+      }
+    }
+    for (int j : add) { active.push_back(j); in[static_cast<size_t>(j)] = 1; }
+    const bool recentre = nlp->chart_active(nlp->solution().data());
+    if (recentre) {
+      if (best.recentres >= options.max_recentres) { best.converged = add.empty(); if (!add.empty()) best.status = "exchange-unfinished"; return best; }
+      ++best.recentres;
+      continue;
+    }
+    if (add.empty()) { best.converged = true; return best; }
   }
+  best.converged = false;
+  best.status = "exchange-limit";
   return best;
 }
 

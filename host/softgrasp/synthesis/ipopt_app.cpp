@@ -2,14 +2,14 @@
 
 namespace softgrasp {
 
-Ipopt::SmartPtr<Ipopt::IpoptApplication> make_synthesis_ipopt(int max_iterations, double tol, int print_level) {
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_synthesis_ipopt(int max_iterations, double tol, int print_level, bool exact_hessian) {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetNumericValue("tol", tol);
   app->Options()->SetNumericValue("acceptable_tol", 1e-5);
   app->Options()->SetIntegerValue("max_iter", max_iterations);
   app->Options()->SetIntegerValue("print_level", print_level);
   app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+  app->Options()->SetStringValue("hessian_approximation", exact_hessian ? "exact" : "limited-memory");
   // Each L-BFGS pair costs two extra augmented-system solves per iteration (Ipopt's
   // LowRankAugSystemSolver: 86 % of the run time with the default 6); 3 pairs gave the same
   // optima on the apple in 40 % less time (make bench).

@@ -1,14 +1,16 @@
 #pragma once
 // The Ipopt application both synthesis programs run (continuous_synthesis.hpp, eq. 3.4, and
-// preload_synthesis.hpp): interior point, limited-memory (L-BFGS) Hessian, adaptive barrier,
-// no options file read, and Ipopt's return status in one word for reports.
+// preload_synthesis.hpp): interior point, the exact Hessian of the Lagrangian (the program
+// provides eval_h) or the limited-memory (L-BFGS) one, adaptive barrier, no options file read,
+// and Ipopt's return status in one word for reports.
 
 #include <coin/IpIpoptApplication.hpp>
 
 namespace softgrasp {
 
 /// An initialised application, or a null pointer when Ipopt fails to initialise.
-Ipopt::SmartPtr<Ipopt::IpoptApplication> make_synthesis_ipopt(int max_iterations, double tol, int print_level);
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_synthesis_ipopt(int max_iterations, double tol, int print_level,
+                                                              bool exact_hessian = false);
 
 /// "optimal", "acceptable", "infeasible", "max-iterations", "restoration-failed",
 /// "step-too-small" or "failed".

@@ -233,7 +233,9 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
         finals.push_back(lo.points);
         continue;
       }
+      const auto t_start = std::chrono::steady_clock::now();
       LocalOptimum lo = optimise_contacts(pr, c.points, options.continuous);
+      lo.seconds = seconds_since(t_start);
       double q = lo.converged ? exact_quality(pr, lo.points, ws) : kInf;
       // A start that did not converge, or converged to something worse, keeps its start.
       const double q_start = exact_quality(pr, c.points, ws);

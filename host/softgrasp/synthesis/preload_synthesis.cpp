@@ -420,7 +420,8 @@ PreloadOptimum optimise_preload(const SynthesisProblem& problem, const std::vect
   best.start = preload_start(pr, start, options);
   best.result = best.start;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app =
-      make_synthesis_ipopt(options.continuous.max_iterations, options.continuous.tol, options.continuous.print_level);
+      // L-BFGS needs more iterations than the exact-Hessian eq. 3.4 program: at least 400.
+      make_synthesis_ipopt(std::max(options.continuous.max_iterations, 400), options.continuous.tol, options.continuous.print_level);
   if (!Ipopt::IsValid(app)) { best.status = "ipopt-init-failed"; return best; }
   std::vector<SurfacePoint> pts = start;
   std::vector<double> warm;  // the previous round's solution (re-centred charts: a, b = 0)
