@@ -147,7 +147,8 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
     const LocalOptimum& o = plan.local_optima[s];
     lo.push_back({{"status", o.status}, {"converged", o.converged}, {"nlp_value", json_number(o.nlp_value)},
                   {"quality", json_number(plan.local_quality[s])}, {"iterations", o.iterations}, {"rounds", o.rounds},
-                  {"active_loads", o.active_loads}, {"seconds", o.seconds}});
+                  {"active_loads", o.active_loads}, {"restarts", o.restarts}, {"seconds", o.seconds}});
+    if (!o.rejected.empty()) lo.back()["rejected"] = o.rejected;
   }
   j["local_optima"] = lo;
   if (plan.hold.evaluated) j["preload"] = hold_json(setup, plan);
@@ -240,8 +241,13 @@ std::string plan_table(const PlanSetup& setup, const Plan& plan) {
     o << "starts     ";
     for (size_t s = 0; s < plan.local_optima.size(); ++s)
       o << (s ? ", " : "") << format_number("%.5g", plan.local_quality[s]) << (static_cast<int>(s) == plan.winner ? " (won)" : "")
-        << (plan.local_optima[s].converged ? "" : " [" + plan.local_optima[s].status + "]");
+        << (plan.local_optima[s].converged ? "" : " [" + plan.local_optima[s].status + "]")
+        << (plan.local_optima[s].rejected.empty() ? "" : " [optimum refused]");
     o << (setup.options.objective == PlanObjective::kStiffness ? "  m/N (1/Q, stiffness objective)\n" : "  N\n");
+    for (size_t s = 0; s < plan.local_optima.size(); ++s)
+      if (!plan.local_optima[s].rejected.empty())
+        o << "           start " << s << ": its optimum (" << format_number("%.5g", plan.local_optima[s].nlp_value)
+          << " N in the program) was refused: " << plan.local_optima[s].rejected << "; the start's layout is kept\n";
   }
   if (!plan.preload_optima.empty()) {
     o << "preloads   ";

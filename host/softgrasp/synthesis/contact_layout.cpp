@@ -109,7 +109,7 @@ void ContactLayout::rows(double* g) const {
   int r = 0;
   if (pr_.min_distance_m > 0)
     for (int i = 0; i < k(); ++i)
-      for (int l = 0; l < i; ++l) g[r++] = ((*this)[i].p - (*this)[l].p).squaredNorm() - pr_.min_distance_m * pr_.min_distance_m;
+      for (int l = 0; l < i; ++l) g[r++] = ((*this)[i].p - (*this)[l].p).squaredNorm() / (pr_.min_distance_m * pr_.min_distance_m) - 1;
   for (int i = 0; i < k(); ++i) {
     const Eigen::Vector3d n = -(*this)[i].nu;
     for (const auto& z : pr_.exclusions) g[r++] = std::cos(z.half_angle_rad) - n.dot(z.axis_B);
@@ -129,7 +129,7 @@ void ContactLayout::jacobian(int r, bool have, const Triplets& t) const {
         for (int who : {i, l}) {
           const int ac = col(who);
           if (ac < 0) continue;
-          const double sgn = who == i ? 2.0 : -2.0;
+          const double sgn = (who == i ? 2.0 : -2.0) / (pr_.min_distance_m * pr_.min_distance_m);
           for (int d = 0; d < 2; ++d) t.put(r, ac + d, have ? sgn * dpl.dot((*this)[who].dp.col(d)) : 0.0);
         }
         ++r;

@@ -11,7 +11,8 @@
 //   derivatives d s / d(a, b) are central differences of it (they depend on the local curvature,
 //   so exact ones would need third derivatives of the surface).
 //   Designer rows (all >= 0):
-//     ||p_i - p_l||^2 - d_min^2                    (pairs i > l, when d_min > 0)
+//     ||p_i - p_l||^2 / d_min^2 - 1                (pairs i > l, when d_min > 0; relative, so
+//                                                   Ipopt's tolerance on it is one on distance)
 //     cos(half angle) - n_i . axis                 (every exclusion zone, every contact)
 //     n_i . axis_i - cos(half angle_i)             (contact i's patch, when it has one)
 // Fixed contacts stay at their start points (zero derivatives) and have no columns.

@@ -72,6 +72,9 @@ struct LocalOptimum {
   int restarts = 0;                   ///< stalled programs restarted from their last iterate
   int active_loads = 0;               ///< loads in the last program
   double seconds = 0;                 ///< wall time of this start [s]
+  /// Set by the planner when the exact re-evaluation refuses this optimum (why, in words): the
+  /// plan then keeps the start's layout for it.
+  std::string rejected;
 };
 
 /// The value of eq. 3.4's inner problem for every load at a layout [N] (the dedicated solver,

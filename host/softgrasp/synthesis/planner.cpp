@@ -237,8 +237,15 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
       LocalOptimum lo = optimise_contacts(pr, c.points, options.continuous);
       lo.seconds = seconds_since(t_start);
       double q = lo.converged ? exact_quality(pr, lo.points, ws) : kInf;
-      // A start that did not converge, or converged to something worse, keeps its start.
+      // A start that did not converge, or whose optimum the exact evaluation refuses or finds
+      // worse, keeps its start; a refusal is reported with its reason, never silent.
       const double q_start = exact_quality(pr, c.points, ws);
+      if (lo.converged && !std::isfinite(q)) {
+        const std::string why = layout_violation(pr, lo.points);
+        lo.rejected = why.empty() ? "infeasible or unstable under the exact evaluation" : why;
+      } else if (lo.converged && q > q_start) {
+        lo.rejected = "worse than its start under the exact evaluation";
+      }
       if (!(q <= q_start)) { lo.points = c.points; q = q_start; }
       plan.local_optima.push_back(lo);
       plan.local_quality.push_back(q);

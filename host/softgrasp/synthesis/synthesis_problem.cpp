@@ -1,5 +1,7 @@
 #include "softgrasp/synthesis/synthesis_problem.hpp"
 
+#include <cstdio>
+
 #include <cmath>
 #include <stdexcept>
 
@@ -67,19 +69,34 @@ SurfacePoint fixed_contact_point(const SynthesisProblem& p, const Surface& surfa
   return surface_point(*sq, f.uv_rad.x(), f.uv_rad.y());
 }
 
-bool layout_admissible(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts) {
-  if (pr.min_distance_m > 0 && min_pairwise_distance_m(pts) < pr.min_distance_m * (1 - 1e-9)) return false;
+std::string layout_violation(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts) {
+  char buf[200];
+  if (pr.min_distance_m > 0)
+    for (size_t i = 0; i < pts.size(); ++i)
+      for (size_t l = 0; l < i; ++l) {
+        const double d = (pts[i].p_B_m - pts[l].p_B_m).norm();
+        if (d < pr.min_distance_m * (1 - kLayoutTolerance)) {
+          std::snprintf(buf, sizeof buf, "contacts %zu and %zu are %.6g m apart, under min_distance_m %.6g m", l, i, d, pr.min_distance_m);
+          return buf;
+        }
+      }
   const std::shared_ptr<const Surface> surf = object_surface(pr.object);
   for (size_t i = 0; i < pts.size(); ++i) {
-    if (!surf->admissible(pts[i])) return false;  // a composite's excluded part or inner seam
-    if (!contact_allowed(pr, static_cast<int>(i), pts[i].n_B)) {
-      // Allow what the NLP reaches on a zone's boundary (its constraint tolerance).
-      bool near = true;
-      for (const auto& z : pr.exclusions) near = near && pts[i].n_B.dot(z.axis_B) <= std::cos(z.half_angle_rad) + 1e-6;
-      if (!near) return false;
+    if (!surf->admissible(pts[i])) return "contact " + std::to_string(i) + " is on an excluded part or seam of the surface";
+    for (const auto& z : pr.exclusions)
+      if (pts[i].n_B.dot(z.axis_B) > std::cos(z.half_angle_rad) + kLayoutTolerance)
+        return "contact " + std::to_string(i) + " is inside exclusion zone " + (z.label.empty() ? std::string("(unnamed)") : "'" + z.label + "'");
+    if (!pr.patches.empty() && pr.patches[i]) {
+      const FingerPatch& f = *pr.patches[i];
+      if (pts[i].n_B.dot(f.axis_B) < std::cos(f.half_angle_rad) - kLayoutTolerance)
+        return "contact " + std::to_string(i) + " is outside its finger patch";
     }
   }
-  return true;
+  return "";
+}
+
+bool layout_admissible(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts) {
+  return layout_violation(pr, pts).empty();
 }
 
 double min_pairwise_distance_m(const std::vector<SurfacePoint>& points) {

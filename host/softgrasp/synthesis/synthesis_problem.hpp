@@ -85,10 +85,17 @@ bool contact_allowed(const SynthesisProblem& p, const Surface& surface, int inde
 /// on an object that is not a superquadric).
 SurfacePoint fixed_contact_point(const SynthesisProblem& p, const Surface& surface, const FixedContact& f);
 
-/// True when a layout meets the designer's constraints as an optimiser leaves it: the minimum
-/// distance (relative tolerance 1e-9), the surface's admissibility, and the exclusion zones
-/// (allowing 1e-6 on a zone's boundary: the NLP's constraint tolerance; a point that fails
-/// contact_allowed only within that is accepted).
+/// Relative tolerance of the designer's constraints on a layout an optimiser leaves: Ipopt's
+/// constraint tolerance on the rows of contact_layout.hpp (distance rows are relative, normal
+/// rows are cosines), so an optimum on a constraint's boundary is accepted, not thrown away.
+inline constexpr double kLayoutTolerance = 1e-6;
+
+/// Why a layout breaks a designer constraint (the minimum distance, the surface's
+/// admissibility, an exclusion zone, a finger patch; each within kLayoutTolerance), in words
+/// naming the contacts; empty when it meets them all.
+std::string layout_violation(const SynthesisProblem& p, const std::vector<SurfacePoint>& points);
+
+/// layout_violation(p, points) is empty.
 bool layout_admissible(const SynthesisProblem& p, const std::vector<SurfacePoint>& points);
 
 /// Smallest pairwise distance of the points [m] (inf for fewer than two).

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "softgrasp/io/presets.hpp"
+#include "softgrasp/synthesis/exhaustive_search.hpp"
 #include "softgrasp/synthesis/planner.hpp"
 
 using namespace softgrasp;
@@ -113,9 +114,61 @@ static void stiffness_objective_never_worsens_its_starts(void** /*state*/) {
   for (double q : plan.local_quality) assert_true(won <= q);
 }
 
+static void an_optimum_on_the_spacing_bound_is_kept(void** /*state*/) {
+  // Sphere R = 40 mm, k = 3, mu = 0.5, W = 2 N down, contacts at least 35 mm apart. Unspaced,
+  // the optimum is W / (k sqrt(1 + mu^2)) = 0.596285 N at latitude -atan(1/mu), where three
+  // contacts are only R cos(63.4 deg) sqrt(3) = 31.0 mm apart: the spacing binds. A feasible
+  // layout by hand: the three on the circle where they are exactly 35 mm apart (cos(theta) =
+  // 35 / (40 sqrt 3)), each pushing on its cone edge nearest the vertical, which lifts
+  // fn (sin(theta) + mu cos(theta)); the radial parts cancel by symmetry: fn = W / (3 (sin + mu cos))
+  // = 0.59765 N. The plan's optimum lies between the two, on the spacing bound; the discrete
+  // start it improves on is 0.6669 N (a plan that throws the optimum away returns that).
+  SynthesisProblem p;
+  p.object.shape = make_superquadric({0.04, 0.04, 0.04}, 1, 1);
+  p.mu = 0.5;
+  p.k = 3;
+  p.min_distance_m = 0.035;
+  p.loads.push_back({"down", (Vector6d() << 0, 0, -2.0, 0, 0, 0).finished()});
+  const Plan plan = plan_grasp(p, PlanOptions{});
+  assert_true(plan.found);
+  const double lower = 2.0 / (3 * std::sqrt(1.25));
+  const double c = 0.035 / (0.04 * std::sqrt(3.0)), sn = std::sqrt(1 - c * c);
+  const double upper = 2.0 / (3 * (sn + 0.5 * c));
+  SG_ASSERT_TRUE_MSG(plan.evaluation.quality >= lower * (1 - 1e-9) && plan.evaluation.quality <= upper * (1 + 1e-6),
+                     "quality %.9g N outside [%.9g, %.9g]", plan.evaluation.quality, lower, upper);
+  assert_true(min_pairwise_distance_m(plan.points) >= 0.035 * (1 - kLayoutTolerance));
+  assert_true(plan.evaluation.quality < plan.seed_quality);
+  for (const auto& lo : plan.local_optima) assert_true(lo.rejected.empty());
+}
+
+static void tomato_four_contacts_converge_and_beat_exhaustive(void** /*state*/) {
+  // The tomato preset at mu 0.18, k = 4 point contacts, its weight in 26 directions: every
+  // start converges, and the plan is at least as good as the exhaustive search (section 3.4.1)
+  // over 128 surface nodes, run here as the second method.
+  const ObjectPreset* t = find_object_preset("tomato");
+  SynthesisProblem p;
+  p.object = grasp_object(*t);
+  p.tip = find_fingertip_preset("dragon_skin_30")->tip;
+  p.mu = 0.18;
+  p.k = 4;
+  p.loads = gravity_loads(t->mass_kg, 9.81, 26, Eigen::Vector3d::Zero());
+  const Plan plan = plan_grasp(p, PlanOptions{});
+  assert_true(plan.evaluation.feasible);
+  for (const auto& lo : plan.local_optima) SG_ASSERT_TRUE_MSG(lo.converged, "a start ended %s", lo.status.c_str());
+  ExhaustiveOptions eo;
+  eo.n_nodes = 128;
+  eo.quiet = true;
+  const ExhaustiveResult ex = exhaustive_search(p, eo);
+  assert_true(ex.feasible);
+  SG_ASSERT_TRUE_MSG(plan.evaluation.quality <= ex.best.front().quality * (1 + 1e-9), "plan %.6g N, exhaustive(128) %.6g N",
+                     plan.evaluation.quality, ex.best.front().quality);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(single_load_optimum_on_a_sphere),
+      cmocka_unit_test(an_optimum_on_the_spacing_bound_is_kept),
+      cmocka_unit_test(tomato_four_contacts_converge_and_beat_exhaustive),
       cmocka_unit_test(continuous_is_no_worse_than_its_discrete_search),
       cmocka_unit_test(constraints_are_honoured),
       cmocka_unit_test(one_contact_cannot_hold_weight_in_every_orientation),
