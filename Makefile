@@ -82,7 +82,7 @@ hil: build
 bench: build
 	$(BUILD)/bench/bench_force_solver
 	@echo
-	$(BUILD)/bench/bench_synthesis 1000
+	$(BUILD)/bench/bench_synthesis 3
 	@echo
 	$(BUILD)/bench/bench_preload examples/apple_plan.yaml 3
 	@echo

@@ -47,7 +47,7 @@ void ContactLayout::update(const double* x) {
   cached_ = true;
 }
 
-void ContactLayout::update_contact(int i, const double* x) {
+void ContactLayout::update_contact(int i, const double* x, bool differentiate) {
   LayoutContact& s = contacts_[static_cast<size_t>(i)];
   const int c = col(i);
   if (c < 0) {
@@ -65,7 +65,7 @@ void ContactLayout::update_contact(int i, const double* x) {
   s.nu = -s.sp.n_B;
   s.s = scalars_ ? scalars_(s.sp) : Eigen::VectorXd();
   s.ds.setZero(s.s.size(), 2);
-  if (c >= 0 && differentiate_) {
+  if (c >= 0 && differentiate_ && differentiate) {
     const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
     for (int d = 0; d < 2; ++d) {
       const double h = kFdStep;
@@ -74,6 +74,23 @@ void ContactLayout::update_contact(int i, const double* x) {
       s.ds.col(d) = (up - dn) / (2 * h);
     }
   }
+}
+
+void ContactLayout::restore_contact(int i, const LayoutContact& saved) { contacts_[static_cast<size_t>(i)] = saved; }
+
+Eigen::Matrix2d ContactLayout::scalar_hessian(int i, int q, const double* x) const {
+  Eigen::Matrix2d h = Eigen::Matrix2d::Zero();
+  const int c = col(i);
+  if (c < 0 || !scalars_) return h;
+  // Second differences need a larger step than the first ones (rounding ~ eps / h^2).
+  constexpr double d = 1e-4;
+  const SurfaceChart& ch = charts_[static_cast<size_t>(i)];
+  auto s = [&](double da, double db) { return scalars_(surf_->chart_point(ch, x[c] + da, x[c + 1] + db).sp)[q]; };
+  const double s0 = (*this)[i].s[q];
+  h(0, 0) = (s(d, 0) - 2 * s0 + s(-d, 0)) / (d * d);
+  h(1, 1) = (s(0, d) - 2 * s0 + s(0, -d)) / (d * d);
+  h(0, 1) = h(1, 0) = (s(d, d) - s(d, -d) - s(-d, d) + s(-d, -d)) / (4 * d * d);
+  return h;
 }
 
 std::vector<SurfacePoint> ContactLayout::points() const {

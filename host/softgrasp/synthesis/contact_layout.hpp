@@ -67,9 +67,13 @@ class ContactLayout {
   /// when x's chart coordinates are those of the last update).
   void update(const double* x);
   /// Contact i alone at x (a finite-difference probe along i's coordinates; the other
-  /// contacts, and the cache of update(), are left as they are: probe, then call it again at
-  /// the iterate to restore).
-  void update_contact(int i, const double* x);
+  /// contacts, and the cache of update(), are left as they are: save operator[](i) first and
+  /// restore_contact it after). differentiate == false: the scalars' derivatives are left zero.
+  void update_contact(int i, const double* x, bool differentiate = true);
+  void restore_contact(int i, const LayoutContact& saved);
+  /// d^2 s_q / d(a, b)^2 of contact i at x, the iterate of the last update (central second
+  /// differences; zero for a fixed contact).
+  Eigen::Matrix2d scalar_hessian(int i, int q, const double* x) const;
   std::vector<SurfacePoint> points() const;
   /// Chart bounds of the layout's columns.
   void set_bounds(double* xl, double* xu) const;

@@ -316,10 +316,13 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
       for (int i = 0; i < k_; ++i) {
         const int ac = layout_.col(i);
         if (ac < 0) continue;
+        const LayoutContact saved = layout_[i];
         for (int c = ac; c < ac + 2; ++c) {
           for (const double sgn : {1.0, -1.0}) {
             xp[static_cast<size_t>(c)] = x[c] + sgn * kHessianStep;
-            layout_.update_contact(i, xp.data());  // only contact i moves along x_c
+            // Only contact i moves along x_c; the damage limit's derivative is left out of the
+            // probe (its curvature term is added below from second differences).
+            layout_.update_contact(i, xp.data(), false);
             v.clear();
             jacobian(xp.data(), nullptr, nullptr, &v);
             double* col = dcol.data() + static_cast<size_t>(c) * static_cast<size_t>(n_);
@@ -328,7 +331,15 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
           }
           xp[static_cast<size_t>(c)] = x[c];
         }
-        layout_.update_contact(i, x);
+        layout_.restore_contact(i, saved);
+        // The damage rows fn_max(a_i, b_i) - nu_i . f: lambda d^2 fn_max / d(a, b)^2.
+        if (damage_ && std::isfinite(fn_max(i))) {
+          double lsum = 0;
+          for (int j = 0; j < L_; ++j) lsum += lambda[cone_row(j, i) + 2];
+          const Eigen::Matrix2d hf = layout_.scalar_hessian(i, 0, x);
+          for (int a = 0; a < 2; ++a)
+            for (int b = 0; b < 2; ++b) dcol[static_cast<size_t>(ac + b) * static_cast<size_t>(n_) + static_cast<size_t>(ac + a)] += lsum * hf(a, b);
+        }
       }
     }
     auto fd = [&](int r, int c) { return have ? dcol[static_cast<size_t>(c) * static_cast<size_t>(n_) + static_cast<size_t>(r)] : 0.0; };
