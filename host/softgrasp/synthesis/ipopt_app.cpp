@@ -15,6 +15,12 @@ Ipopt::SmartPtr<Ipopt::IpoptApplication> make_synthesis_ipopt(int max_iterations
   // optima on the apple in 40 % less time (make bench).
   app->Options()->SetIntegerValue("limited_memory_max_history", 3);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
+  if (exact_hessian) {
+    // The programs are small (10^2 variables) and well scaled: MUMPS's MC64 permutation and
+    // scaling cost about 20 % of the solve and change no iterate count (bench_synthesis).
+    app->Options()->SetIntegerValue("mumps_permuting_scaling", 0);
+    app->Options()->SetIntegerValue("mumps_scaling", 0);
+  }
   // "": read no ipopt.opt from the working directory (a stray file would change the results).
   if (app->Initialize("") != Ipopt::Solve_Succeeded) return nullptr;
   return app;
