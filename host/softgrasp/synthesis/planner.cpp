@@ -10,6 +10,7 @@
 #include "softgrasp/contact/material.hpp"
 #include "softgrasp/grasp/grasp_stiffness.hpp"
 #include "softgrasp/synthesis/exhaustive_search.hpp"
+#include "softgrasp/synthesis/layout_value.hpp"
 #include "softgrasp/synthesis/surface_chart.hpp"
 
 namespace softgrasp {
@@ -17,19 +18,6 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// Exact quality of a grasp (worst load, margin off): inf when infeasible or not stable.
-double exact_quality(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts, ForceSolverWorkspace& ws) {
-  if (!layout_admissible(pr, pts)) return kInf;
-  EvalOptions eo;
-  eo.compute_margin = false;
-  const GraspModel model = make_grasp_model(pr, pts);
-  const GraspEvaluation ev = evaluate_grasp(model, eo, ws);
-  if (!ev.feasible) return kInf;
-  const PlanStability st = assess_stability(model, ev);
-  if (st.evaluated && !st.stable) return kInf;  // an unstable grasp is never optimal
-  return ev.quality;
 }
 
 // Coarse node count of the start search (the exhaustive search's bounds reject nearly every
@@ -105,6 +93,19 @@ ExhaustiveResult discrete_search(const SynthesisProblem& pr, int n, int keep, co
   return exhaustive_search(pr, eo);
 }
 
+// The local method of options.method from one coarse start (start index s: the stochastic
+// search's seed is options.stochastic.seed + s, so the starts explore differently).
+LocalOptimum local_search(const SynthesisProblem& pr, const std::vector<SurfacePoint>& start, const PlanOptions& options,
+                          ForceSolverWorkspace& ws, size_t s) {
+  if (options.method == PlanMethod::kFd) return fd_descent(pr, start, options.fd, ws);
+  if (options.method == PlanMethod::kStochastic) {
+    StochasticOptions so = options.stochastic;
+    so.seed += s;
+    return stochastic_search(pr, start, so, ws);
+  }
+  return optimise_contacts(pr, start, options.continuous);
+}
+
 }  // namespace
 
 PlanStability assess_stability(const GraspModel& model, const GraspEvaluation& ev) {
@@ -138,7 +139,15 @@ const char* to_string(PlanObjective o) {
   return "?";
 }
 
-const char* to_string(PlanMethod m) { return m == PlanMethod::kContinuous ? "continuous" : "exhaustive"; }
+const char* to_string(PlanMethod m) {
+  switch (m) {
+    case PlanMethod::kContinuous: return "continuous";
+    case PlanMethod::kExhaustive: return "exhaustive";
+    case PlanMethod::kFd: return "fd";
+    case PlanMethod::kStochastic: return "stochastic";
+  }
+  return "?";
+}
 
 double penetration_setpoint_m(const GraspContact& c, double fn_N) {
   if (!c.has_hertz) return std::numeric_limits<double>::quiet_NaN();
@@ -214,7 +223,7 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
   ForceSolverWorkspace ws(pr.k);
   const int k_free = pr.k - static_cast<int>(pr.fixed.size());
   std::vector<std::vector<SurfacePoint>> finals;
-  if (options.method == PlanMethod::kContinuous) {
+  if (options.method != PlanMethod::kExhaustive) {  // continuous, fd, stochastic: local searches from coarse starts
     const int n = options.coarse_nodes > 0 ? options.coarse_nodes : auto_coarse_nodes(k_free);
     const ExhaustiveResult coarse = discrete_search(pr, n, options.starts, options);
     plan.discrete_nodes = static_cast<int>(coarse.nodes.points.size());
@@ -233,8 +242,9 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
         finals.push_back(lo.points);
         continue;
       }
-      LocalOptimum lo = optimise_contacts(pr, c.points, options.continuous);
-      double q = lo.converged ? exact_quality(pr, lo.points, ws) : kInf;
+      LocalOptimum lo = local_search(pr, c.points, options, ws, plan.local_optima.size());
+      // (fd and stochastic never leave their start for worse, converged or out of budget)
+      double q = lo.converged || options.method != PlanMethod::kContinuous ? exact_quality(pr, lo.points, ws) : kInf;
       // A start that did not converge, or converged to something worse, keeps its start.
       const double q_start = exact_quality(pr, c.points, ws);
       if (!(q <= q_start)) { lo.points = c.points; q = q_start; }

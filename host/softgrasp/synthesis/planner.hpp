@@ -1,9 +1,13 @@
 #pragma once
-// `softgrasp plan`: the synthesis front end. Two methods:
+// `softgrasp plan`: the synthesis front end. Four methods (the proposal's section 3.4):
 //   continuous (default): a coarse discrete search proposes starts; from the best few, the
 //     single Ipopt program of continuous_synthesis.hpp moves the contacts continuously; every
 //     local optimum is re-evaluated exactly by the analysis core (soft-contact fixed point,
 //     damage limits, margin) and the best stable one wins.
+//   fd, stochastic: the same starts and re-evaluation, with the proposal's two numerical local
+//     methods instead of Ipopt: finite-difference gradient descent (fd_descent.hpp) and the
+//     simulated-annealing neighbourhood search (stochastic_search.hpp), both on the exact
+//     quality of layout_value.hpp.
 //   exhaustive: the proposal's search (section 3.4.1) over every k-subset of n surface nodes,
 //     the reference for the continuous result.
 // A plan that is not stable (grasp stiffness not positive definite) is never returned as optimal.
@@ -20,12 +24,14 @@
 #include "softgrasp/grasp/hold_stability.hpp"
 #include "softgrasp/grasp/hold_prediction.hpp"
 #include "softgrasp/synthesis/continuous_synthesis.hpp"
+#include "softgrasp/synthesis/fd_descent.hpp"
 #include "softgrasp/synthesis/preload_synthesis.hpp"
+#include "softgrasp/synthesis/stochastic_search.hpp"
 #include "softgrasp/synthesis/synthesis_problem.hpp"
 
 namespace softgrasp {
 
-enum class PlanMethod { kContinuous, kExhaustive };
+enum class PlanMethod { kContinuous, kExhaustive, kFd, kStochastic };
 const char* to_string(PlanMethod m);
 
 /// What the plan optimises: the force criterion of the problem (linf or l2), or the
@@ -46,6 +52,8 @@ struct PlanOptions {
   int threads = 2;
   bool quiet = true;           ///< no progress bar
   ContinuousOptions continuous;
+  FdOptions fd;                ///< --method fd
+  StochasticOptions stochastic;///< --method stochastic (start s runs with seed + s)
   PreloadOptions preload;      ///< objective preload (its `continuous` is set from the above)
 };
 
@@ -86,7 +94,7 @@ struct Plan {
   GraspModel model;
   GraspEvaluation evaluation;          ///< exact re-evaluation of the winner
   PlanStability stability;
-  std::vector<LocalOptimum> local_optima;  ///< continuous: one per start
+  std::vector<LocalOptimum> local_optima;  ///< continuous, fd, stochastic: one per start
   std::vector<double> local_quality;       ///< exact quality of each local optimum [N] (inf: infeasible/unstable)
   int winner = -1;                         ///< index into local_optima
   PlanHold hold;                           ///< the plan at its setpoints (every objective)
