@@ -1,4 +1,4 @@
-// softgrasp plan FILE [--method continuous|exhaustive] [--criterion linf|l2|stiffness|preload] [--json] [--out FILE] [--view FILE]:
+// softgrasp plan FILE [--method continuous|exhaustive|fd|stochastic] [--criterion linf|l2|stiffness|preload] [--json] [--out FILE] [--view FILE]:
 // find where k contacts should touch the object (grasp synthesis).
 #include <nlohmann/json.hpp>
 
@@ -18,6 +18,7 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   struct Args {
     std::string method, criterion, out, view, lcm_url = channels::kDefaultUrl;
     int nodes = 0, starts = 0, k = 0;
+    long long seed = 1;
     bool json = false, quiet = false, publish = false;
   };
   auto a = std::make_shared<Args>();
@@ -26,9 +27,12 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   CLI::App* p = parent.add_subcommand("plan", "Find where k contacts should touch the object (grasp synthesis)");
   c.app = p;
   p->add_option("FILE", *c.file, "object, loads, k and constraints, YAML or JSON")->required();
-  p->add_option("--method", a->method, "continuous (Ipopt, multi-start; default) or exhaustive (every k-subset of --nodes)");
+  p->add_option("--method", a->method,
+                "continuous (Ipopt, multi-start; default), exhaustive (every k-subset of --nodes), fd (finite-difference "
+                "gradient descent, multi-start) or stochastic (simulated annealing, multi-start; --seed)");
   p->add_option("--nodes", a->nodes, "surface nodes of --method exhaustive (default 1000)");
-  p->add_option("--starts", a->starts, "local optimisations of --method continuous (default 6)");
+  p->add_option("--starts", a->starts, "local optimisations of --method continuous, fd or stochastic (default 6)");
+  CLI::Option* seed = p->add_option("--seed", a->seed, "random sequence of --method stochastic (default 1; start s uses seed + s)");
   p->add_option("-k", a->k, "number of contacts (overrides the file)");
   p->add_option("--criterion", a->criterion,
                 "linf, l2, stiffness or preload (one set of finger setpoints for every load; overrides the file)");
@@ -38,7 +42,7 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   p->add_flag("--quiet", a->quiet, "no progress bar");
   p->add_flag("--publish", a->publish, "publish the plan on LCM (grasp_plan_t on SOFTGRASP_PLAN)");
   p->add_option("--lcm-url", a->lcm_url, "LCM provider of --publish (default udpm://239.255.76.67:7667?ttl=0)");
-  c.run = [a, file = c.file]() {
+  c.run = [a, seed, file = c.file]() {
     PlanSetup setup = read_plan_input(load_document(*file));
     if (!a->method.empty()) setup.options.method = parse_plan_method(a->method, "--method");
     if (!a->criterion.empty()) {
@@ -47,6 +51,10 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
     }
     if (a->nodes > 0) setup.options.exhaustive_nodes = a->nodes;
     if (a->starts > 0) setup.options.starts = a->starts;
+    if (seed->count() > 0) {
+      if (a->seed < 0) throw InputError("--seed", "must be >= 0, got " + std::to_string(a->seed));
+      setup.options.stochastic.seed = static_cast<std::uint64_t>(a->seed);
+    }
     if (a->k > 0) {
       if (!setup.problem.patches.empty() || !setup.problem.fixed.empty())
         throw InputError("-k", "cannot change k of a file that lists patches or fixed contacts");

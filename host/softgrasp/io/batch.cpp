@@ -35,7 +35,7 @@ std::vector<BatchJob> read_batch(const nlohmann::json& doc) {
   nlohmann::json base = nlohmann::json::object();
   if (root.has("plan")) {
     const JsonReader p = root.child("plan");
-    p.expect_object({"k", "mu", "model", "criterion", "hand", "safety", "fingertip", "constraints", "method", "nodes", "starts"});
+    p.expect_object({"k", "mu", "model", "criterion", "hand", "safety", "fingertip", "constraints", "method", "nodes", "starts", "seed"});
     base = p.node();
   }
   std::vector<BatchJob> jobs;

@@ -12,7 +12,9 @@ namespace softgrasp {
 PlanMethod parse_plan_method(const std::string& s, const std::string& field) {
   if (s == "continuous") return PlanMethod::kContinuous;
   if (s == "exhaustive") return PlanMethod::kExhaustive;
-  throw InputError(field, "expected continuous or exhaustive, got '" + s + "'");
+  if (s == "fd") return PlanMethod::kFd;
+  if (s == "stochastic") return PlanMethod::kStochastic;
+  throw InputError(field, "expected continuous, exhaustive, fd or stochastic, got '" + s + "'");
 }
 
 void apply_plan_criterion(const std::string& c, const std::string& field, PlanSetup& s) {
@@ -68,7 +70,7 @@ ExclusionZone read_zone(const JsonReader& r) {
 PlanSetup read_plan_input(const nlohmann::json& doc) {
   const JsonReader root(doc, "");
   root.expect_object({"object", "fingertip", "k", "mu", "model", "criterion", "hand", "safety", "loads", "constraints",
-                      "method", "nodes", "starts"});
+                      "method", "nodes", "starts", "seed"});
   PlanSetup s;
   SynthesisProblem& p = s.problem;
   p.object = read_object_spec(root.child("object").node(), "object");
@@ -141,6 +143,7 @@ PlanSetup read_plan_input(const nlohmann::json& doc) {
   if (root.has("method")) s.options.method = parse_plan_method(root.child("method").string(), "method");
   if (root.has("nodes")) s.options.exhaustive_nodes = root.child("nodes").integer(4, 100000);
   if (root.has("starts")) s.options.starts = root.child("starts").integer(1, 64);
+  if (root.has("seed")) s.options.stochastic.seed = static_cast<std::uint64_t>(root.child("seed").integer(0, 2147483647));
   try {
     check_synthesis_problem(p);
   } catch (const std::invalid_argument& e) {

@@ -17,9 +17,10 @@
 //     exclusions: [{label: stem, axis: [0, 0, 1], half_angle_rad: 0.35}]
 //     patches: [null, {axis: [-1, 0, 0], half_angle_rad: 1.0}, null]   # one per contact
 //     fixed: [{index: 0, surface: [0.0, 0.0]}]
-//   method: continuous              # or exhaustive (the flag overrides)
+//   method: continuous              # or exhaustive, fd, stochastic (the flag overrides)
 //   nodes: 1000                     # exhaustive: surface nodes
-//   starts: 6                       # continuous: local optimisations
+//   starts: 6                       # continuous, fd, stochastic: local optimisations
+//   seed: 1                         # stochastic: the random sequence (start s uses seed + s)
 
 #include <nlohmann/json.hpp>
 #include <optional>

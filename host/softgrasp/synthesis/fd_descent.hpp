@@ -42,7 +42,7 @@ struct FdOptions {
   double step_tol = 1e-6;             ///< the line search gives up below this alpha
   double gradient_tol = 1e-6;         ///< converged when |g| <= this x V [1 / chart unit]
   double armijo = 1e-4;               ///< sufficient-decrease constant c1
-  int max_evaluations = 3000;
+  int max_evaluations = 1500;         ///< per start (each a force solve per load)
   /// Called with the layout and value [N] after every accepted step (traces, tests); may be empty.
   std::function<void(const std::vector<SurfacePoint>&, double)> on_step;
 };

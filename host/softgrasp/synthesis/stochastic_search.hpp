@@ -31,7 +31,7 @@ namespace softgrasp {
 
 struct StochasticOptions {
   std::uint64_t seed = 1;
-  int max_evaluations = 1500;
+  int max_evaluations = 1000;        ///< per start (each a force solve per load)
   double sigma_start = 0.25;         ///< move std deviation at the start [chart unit ~ rad]
   double sigma_end = 2e-3;           ///< at the end of the budget
   double temperature_start = 0.05;   ///< T / V0 at the start: +5 % accepted with probability 1/e

@@ -320,6 +320,38 @@ static void plan_bad_input_exits_2(void** /*state*/) {
   assert_true(slurp(out).empty());  // no half-written file
 }
 
+static void plan_runs_the_proposal_methods_fd_and_stochastic(void** /*state*/) {
+  // The sphere of kPlanSphere: W = 3 N, k = 3, mu = 0.4, bound W / (3 sqrt(1 + mu^2)) (see
+  // test_fd_descent). fd and stochastic come within 5 % of it from two coarse starts (measured:
+  // fd 2.4 % above, stopped at a kink of the nonsmooth value); the plan names its method.
+  const std::string f = write_file("plan.yaml", kPlanSphere);
+  const double bound = 3.0 / (3 * std::sqrt(1.16));
+  for (const char* m : {"fd", "stochastic"}) {
+    const Run r = run(std::string("plan --json --starts 2 --method ") + m + " " + f);
+    SG_ASSERT_TRUE_MSG(r.code == 0, "%s: exit %d: %s", m, r.code, r.err.c_str());
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    assert_true(j.at("found").get<bool>());
+    assert_string_equal(j.at("method").get<std::string>().c_str(), m);
+    const double q = j.at("quality").get<double>();
+    SG_ASSERT_TRUE_MSG(q >= bound * (1 - 1e-6) && q <= bound * 1.05, "%s: quality %g N, bound %g N", m, q, bound);
+    assert_int_equal(static_cast<int>(j.at("local_optima").size()), 2);
+  }
+  // The document's method: and seed: fields; the same seed gives the same plan.
+  const std::string g = write_file("plan_st.yaml", std::string(kPlanSphere) + "method: stochastic\nseed: 5\n");
+  const Run a = run("plan --json --starts 1 " + g), b = run("plan --json --starts 1 " + g);
+  assert_int_equal(a.code, 0);
+  assert_true(nlohmann::json::parse(a.out).at("contacts") == nlohmann::json::parse(b.out).at("contacts"));
+  assert_string_equal(nlohmann::json::parse(a.out).at("method").get<std::string>().c_str(), "stochastic");
+  const Run t = run("plan --starts 1 --method fd " + f);
+  SG_ASSERT_TRUE_MSG(t.out.find("method fd") != std::string::npos, "%s", t.out.c_str());
+  const Run h = run("plan --help");
+  SG_ASSERT_TRUE_MSG(h.out.find("fd (finite-difference") != std::string::npos && h.out.find("stochastic (simulated annealing") != std::string::npos,
+                     "%s", h.out.c_str());
+  expect_bad("plan --method bogus " + f, "--method");
+  expect_bad("plan --seed -1 --method stochastic " + f, "--seed");
+  expect_bad("plan " + write_file("pb.yaml", std::string(kPlanSphere) + "method: bogus\n"), "method");
+}
+
 static void plan_infeasible_exits_1(void** /*state*/) {
   const Run r = run("plan -k 1 " + write_file("p1.yaml", "object: {preset: apple}\nloads: [{family: gravity, directions: 12}]\n"));
   assert_int_equal(r.code, 1);
@@ -365,6 +397,7 @@ int main(void) {
       cmocka_unit_test(plan_preload_json_contract),
       cmocka_unit_test(plan_criterion_flag_accepts_every_criterion),
       cmocka_unit_test(plan_preload_bad_input_exits_2),
+      cmocka_unit_test(plan_runs_the_proposal_methods_fd_and_stochastic),
       cmocka_unit_test(plan_infeasible_exits_1),
       cmocka_unit_test(batch_prints_one_line_per_job),
   };

@@ -60,7 +60,7 @@ static void bad_inputs_name_their_field(void** /*state*/) {
   expect_field_error("k: 3\n", "object", "missing required field");
   expect_field_error("object: {preset: apple}\nk: 0\n", "k", "whole number in [1, 8]");
   expect_field_error("object: {preset: apple}\nk: 2.5\n", "k", "whole number");
-  expect_field_error("object: {preset: apple}\nmethod: random\n", "method", "continuous or exhaustive");
+  expect_field_error("object: {preset: apple}\nmethod: random\n", "method", "continuous, exhaustive, fd or stochastic");
   expect_field_error("object: {preset: apple}\nconstraints: {exclusions: [{axis: [0, 0, 2], half_angle_rad: 0.3}]}\n",
                      "constraints.exclusions[0].axis", "unit vector");
   expect_field_error("object: {preset: apple}\nconstraints: {patches: [null]}\n", "constraints.patches", "one entry per contact");

@@ -113,6 +113,31 @@ static void stiffness_objective_never_worsens_its_starts(void** /*state*/) {
   for (double q : plan.local_quality) assert_true(won <= q);
 }
 
+static void fd_and_stochastic_plans_improve_on_their_discrete_search(void** /*state*/) {
+  // The proposal's two numerical methods run like continuous: from the coarse search's starts,
+  // each re-evaluated exactly; neither may end worse than the best discrete grasp, and the plan
+  // says which method made it. With the constraints of constraints_are_honoured, they hold too.
+  SynthesisProblem p = apple_problem(3, 26);
+  p.min_distance_m = 0.05;
+  p.exclusions.push_back({"stem", Eigen::Vector3d(0, 0, 1), 0.6});
+  for (PlanMethod m : {PlanMethod::kFd, PlanMethod::kStochastic}) {
+    PlanOptions o;
+    o.method = m;
+    o.starts = 3;
+    const Plan plan = plan_grasp(p, o);
+    assert_true(plan.found);
+    assert_true(plan.method == m);
+    assert_int_equal(static_cast<int>(plan.local_optima.size()), 3);
+    SG_ASSERT_TRUE_MSG(plan.evaluation.quality <= plan.seed_quality * (1 + 1e-12), "%s: %g N worse than the discrete %g N",
+                       to_string(m), plan.evaluation.quality, plan.seed_quality);
+    assert_true(min_pairwise_distance_m(plan.points) >= 0.05 * (1 - 1e-9));
+    for (const auto& sp : plan.points) assert_true(sp.n_B.z() <= std::cos(0.6) + 1e-6);
+    for (const auto& lo : plan.local_optima) assert_true(lo.iterations > 1);
+  }
+  assert_string_equal(to_string(PlanMethod::kFd), "fd");
+  assert_string_equal(to_string(PlanMethod::kStochastic), "stochastic");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(single_load_optimum_on_a_sphere),
@@ -121,6 +146,7 @@ int main(void) {
       cmocka_unit_test(one_contact_cannot_hold_weight_in_every_orientation),
       cmocka_unit_test(penetration_setpoint_inverts_hertz),
       cmocka_unit_test(stiffness_objective_never_worsens_its_starts),
+      cmocka_unit_test(fd_and_stochastic_plans_improve_on_their_discrete_search),
   };
   return cmocka_run_group_tests_name("synthesis/planner", tests, nullptr, nullptr);
 }
