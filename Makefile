@@ -1,7 +1,7 @@
 # softgrasp: the entry point. Quick start on a fresh Debian 12 machine (as root):
 #   make demo     # plan the optimal 3-finger grasp of the apple preset, write its view
 #   make test     # build everything and run every suite
-# Other targets: deps, build, firmware, fuzz, bench, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
+# Other targets: deps, build, firmware, fuzz, bench, bench-methods, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
 
 SHELL := /bin/bash
 JOBS  ?= $(shell nproc)
@@ -15,7 +15,7 @@ CMAKE_FLAGS += -DCMAKE_BUILD_TYPE=Release
 endif
 SOFTGRASP := $(BUILD)/bin/softgrasp
 
-.PHONY: all deps build firmware fuzz test demo bench clean help flash hil
+.PHONY: all deps build firmware fuzz test demo bench bench-methods clean help flash hil
 
 all: build
 
@@ -98,6 +98,13 @@ bench: build
 	@echo
 	@mkdir -p $(BUILD)/bench-hil && test -f $(BUILD)/bench-hil/apple_plan.json || $(SOFTGRASP) plan examples/apple_plan.yaml --out $(BUILD)/bench-hil/apple_plan.json > /dev/null
 	$(BUILD)/bin/softgrasp-hil --bench --plan $(BUILD)/bench-hil/apple_plan.json --out $(BUILD)/bench-hil --no-plots --summary
+	@echo
+	@$(MAKE) --no-print-directory bench-methods
+
+# The search methods of `softgrasp plan` (continuous, exhaustive, fd, stochastic) on the synthesis
+# corpus (host/bench/corpus/synthesis_corpus.hpp): value, time and gap to the best per case (~10 min).
+bench-methods: build
+	$(BUILD)/bench/bench_synthesis_methods examples
 
 # Flash the built firmware over the STM32 ROM bootloader: make flash PORT=/dev/ttyUSB0 [FLASH_ARGS=...]
 # (softgrasp-flash --help; `$(BUILD)/bin/softgrasp-flash --list` shows the ports).

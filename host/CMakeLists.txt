@@ -45,10 +45,16 @@ target_include_directories(softgrasp PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generat
 target_link_libraries(softgrasp PRIVATE softgrasp_core ${SOFTGRASP_MODULE_LIBS} CLI11::CLI11)
 set_target_properties(softgrasp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# bench/corpus/: what several benchmarks share (the synthesis corpus), one library; every
+# bench/*.cpp is one benchmark executable.
+file(GLOB SOFTGRASP_BENCH_CORPUS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/corpus/*.cpp)
+add_library(softgrasp_bench_corpus STATIC ${SOFTGRASP_BENCH_CORPUS_SOURCES})
+target_include_directories(softgrasp_bench_corpus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/bench)
+target_link_libraries(softgrasp_bench_corpus PUBLIC softgrasp_core ${SOFTGRASP_MODULE_LIBS})
 file(GLOB SOFTGRASP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${SOFTGRASP_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE softgrasp_core ${SOFTGRASP_MODULE_LIBS})
+  target_link_libraries(${name} PRIVATE softgrasp_bench_corpus softgrasp_core ${SOFTGRASP_MODULE_LIBS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endforeach()
