@@ -164,7 +164,7 @@ LocalOptimum fd_descent(const SynthesisProblem& pr, const std::vector<SurfacePoi
       if (out_of_budget) { lo.status = "budget"; break; }
     }
     // Gradient sampling (Burke, Lewis & Overton, SIAM J. Optim. 15(3), 2005): gradients at n
-    // points within 4 h of x; the least-norm element of their convex hull (with x's) is a
+    // points at distance 4 h from x; the least-norm element of their convex hull (with x's) is a
     // descent direction of the nonsmooth V where no single gradient is.
     if (lo.iterations + static_cast<int>(2 * n * (n + 1)) <= o.max_evaluations) {
       std::vector<std::vector<double>> bundle{g};

@@ -11,14 +11,25 @@
 // re-centred after every accepted step, so a step never meets a pole or seam. One step:
 //   g_c = (V(x + h e_c) - V(x - h e_c)) / (2 h)   for each of the 2 k_free coordinates c
 //         (one-sided when one neighbour is +inf, 0 when both are: the constraint blocks it);
-//   d = -g / |g|;  backtracking (Armijo) line search on alpha: accept the first
-//   alpha = min(2 alpha_prev, max_step), alpha/2, ... with V(x + alpha d) <= V(x) - c1 alpha |g|.
+//   backtracking (Armijo) line search along a unit direction d with slope estimate s < 0:
+//   accept the first alpha = min(2 alpha_prev, max_step), alpha/2, ... >= step_tol with
+//   V(x + alpha d) <= V(x) + c1 alpha s. The directions, in order, until one is accepted:
+//   (1) when g turned by more than 90 degrees since the last step (a zigzag across a kink), the
+//       least-norm convex combination of the two gradients (it points along the kink);
+//   (2) d = -g / |g|;
+//   (3) the lowest of the 2 x 2 k_free difference points, when lower than V(x);
+//   (4) gradient sampling (Burke, Lewis & Overton, SIAM J. Optim. 15(3), 2005): the least-norm
+//       element of the convex hull of g and the gradients at 2 k_free points at distance 4 h
+//       (random directions from a fixed seed: the method stays deterministic).
+//   When none decreases V, h shrinks (x 1/4) down to min_difference_step and the step repeats.
+// V is a max over loads and contacts (nonsmooth): (1), (3) and (4) are what move it along the
+// kinks where two loads or contacts tie for worst and the central difference is no descent
+// direction.
 // Stopping criterion (status words):
 //   "converged"   |g| <= gradient_tol V(x) (per chart unit);
-//   "stationary"  no Armijo decrease for any alpha >= step_tol, with h already shrunk (x 1/4
-//                 per failure) to min_difference_step: V is a max over loads (nonsmooth), and at
-//                 a kink where two loads are worst the central difference is no descent
-//                 direction; this is where the method ends on most multi-load problems;
+//   "stationary"  none of (1)-(4) decreases V at h = min_difference_step: no descent found
+//                 within that resolution (where the method ends on most multi-load problems
+//                 that it does not run out of budget on);
 //   "budget"      max_evaluations reached (the best layout so far is returned);
 //   "infeasible-start"  V(start) = +inf: nothing to descend from (the start is returned).
 // The result is never worse than the start (every accepted step decreases V).

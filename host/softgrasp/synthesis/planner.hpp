@@ -7,7 +7,9 @@
 //   fd, stochastic: the same starts and re-evaluation, with the proposal's two numerical local
 //     methods instead of Ipopt: finite-difference gradient descent (fd_descent.hpp) and the
 //     simulated-annealing neighbourhood search (stochastic_search.hpp), both on the exact
-//     quality of layout_value.hpp.
+//     quality of layout_value.hpp. (Objective stiffness: the compass search of planner.cpp is
+//     the local method of continuous, fd and stochastic alike; objective preload: the preload
+//     program starts from their linf optima.)
 //   exhaustive: the proposal's search (section 3.4.1) over every k-subset of n surface nodes,
 //     the reference for the continuous result.
 // A plan that is not stable (grasp stiffness not positive definite) is never returned as optimal.

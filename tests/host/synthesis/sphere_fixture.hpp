@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "softgrasp/grasp/force_solver.hpp"
 #include "softgrasp/synthesis/surface_chart.hpp"
 #include "softgrasp/synthesis/synthesis_problem.hpp"
 
@@ -41,5 +42,13 @@ inline std::vector<softgrasp::SurfacePoint> perturbed_start(const softgrasp::Sup
 inline std::vector<softgrasp::SurfacePoint> perturbed_start(const softgrasp::Superquadric& sq) {
   return perturbed_start(sq, {-0.1, -0.35, 0.05});
 }
+
+/// The three-contact problem, a workspace and the default perturbed start, bound in one line:
+/// `ThreeOnASphere f; auto& [p, ws, start] = f;` (a test may add constraints to p).
+struct ThreeOnASphere {
+  softgrasp::SynthesisProblem p = sphere_problem(3);
+  softgrasp::ForceSolverWorkspace ws{3};
+  std::vector<softgrasp::SurfacePoint> start = perturbed_start(p.object.shape);
+};
 
 }  // namespace sphere_fixture

@@ -17,9 +17,8 @@ static void reaches_the_weight_bound_from_a_perturbed_start(void** /*state*/) {
   // Fixture. A contact of normal force fn exerts at most fn sqrt(1 + mu^2) along any direction
   // (its cone's edge), so three contacts need max fn >= W / (3 sqrt(1 + mu^2)); the bound is
   // reached by contacts 120 degrees apart at latitude -atan(1/mu), whose cone edge is vertical.
-  const SynthesisProblem p = sphere_problem(3);
-  ForceSolverWorkspace ws(3);
-  const std::vector<SurfacePoint> start = perturbed_start(p.object.shape);
+  ThreeOnASphere f;
+  auto& [p, ws, start] = f;
   FdOptions o;
   o.max_evaluations = 20000;
   // Act.
@@ -42,9 +41,9 @@ static void lower_hemisphere_excluded_puts_contacts_on_the_equator(void** /*stat
   // pi/2 about -z). Above the equator a push presses the object down, so the best contacts are
   // on the equator, pushing horizontally: friction alone carries the weight, mu fn >= W / 3,
   // fn = W / (3 mu) (the "perpendicular to the load, W / (k mu)" grasp).
-  SynthesisProblem p = sphere_problem(3);
+  ThreeOnASphere f;
+  auto& [p, ws, start] = f;
   p.exclusions.push_back({"lower", Eigen::Vector3d(0, 0, -1), kPi / 2});
-  ForceSolverWorkspace ws(3);
   // Act.
   const LocalOptimum lo = fd_descent(p, perturbed_start(p.object.shape, {0.1, 0.3, 0.05}), FdOptions{}, ws);
   // Assert: within 0.5 % (measured: 2e-6 relative), every contact within 0.01 rad of the
@@ -92,10 +91,9 @@ static void never_worse_than_its_start(void** /*state*/) {
 }
 
 static void fixed_contact_stays(void** /*state*/) {
-  SynthesisProblem p = sphere_problem(3);
+  ThreeOnASphere f;
+  auto& [p, ws, s] = f;
   p.fixed.push_back({0, Eigen::Vector2d(0.0, 0.0)});  // the +x vertex
-  ForceSolverWorkspace ws(3);
-  std::vector<SurfacePoint> s = perturbed_start(p.object.shape);
   s[0] = surface_point(p.object.shape, 0.0, 0.0);
   const LocalOptimum lo = fd_descent(p, s, FdOptions{}, ws);
   SG_ASSERT_NEAR((lo.points[0].p_B_m - Eigen::Vector3d(kR, 0, 0)).norm(), 0.0, 1e-15);
@@ -104,9 +102,9 @@ static void fixed_contact_stays(void** /*state*/) {
 
 static void infeasible_start_is_returned_as_it_is(void** /*state*/) {
   // Two contacts closer than the minimum distance: +inf, nothing to descend from.
-  SynthesisProblem p = sphere_problem(3);
+  ThreeOnASphere f;
+  auto& [p, ws, start] = f;
   p.min_distance_m = 0.02;
-  ForceSolverWorkspace ws(3);
   const std::vector<SurfacePoint> s = points_at(p.object.shape, {{1, 0, 0}, {1, 0.05, 0}, {-1, 0, -0.2}});
   const LocalOptimum lo = fd_descent(p, s, FdOptions{}, ws);
   assert_string_equal(lo.status.c_str(), "infeasible-start");
@@ -116,9 +114,8 @@ static void infeasible_start_is_returned_as_it_is(void** /*state*/) {
 }
 
 static void bad_options_and_starts_throw(void** /*state*/) {
-  const SynthesisProblem p = sphere_problem(3);
-  ForceSolverWorkspace ws(3);
-  const std::vector<SurfacePoint> s = perturbed_start(p.object.shape);
+  ThreeOnASphere f;
+  auto& [p, ws, s] = f;
   FdOptions o;
   o.difference_step = 0;
   bool threw = false;

@@ -15,9 +15,8 @@ using namespace sphere_fixture;
 
 static void the_same_seed_gives_the_same_layout(void** /*state*/) {
   // Fixture.
-  const SynthesisProblem p = sphere_problem(3);
-  ForceSolverWorkspace ws(3);
-  const std::vector<SurfacePoint> s = perturbed_start(p.object.shape);
+  ThreeOnASphere f;
+  auto& [p, ws, s] = f;
   StochasticOptions o;
   o.max_evaluations = 300;
   o.seed = 7;
@@ -39,10 +38,10 @@ static void the_same_seed_gives_the_same_layout(void** /*state*/) {
 static void every_accepted_layout_is_admissible(void** /*state*/) {
   // Fixture: a minimum distance of 1.2 R and a forbidden cap of 60 degrees about -z (where the
   // unconstrained optimum lies, 63 degrees below the equator): both bind.
-  SynthesisProblem p = sphere_problem(3);
+  ThreeOnASphere f;
+  auto& [p, ws, start] = f;
   p.min_distance_m = 1.2 * kR;
   p.exclusions.push_back({"bottom", Eigen::Vector3d(0, 0, -1), 60 * kPi / 180});
-  ForceSolverWorkspace ws(3);
   const std::vector<SurfacePoint> s = perturbed_start(p.object.shape, {-0.3, -0.3, -0.3});
   assert_true(std::isfinite(exact_quality(p, s, ws)));
   StochasticOptions o;
@@ -68,12 +67,12 @@ static void every_accepted_layout_is_admissible(void** /*state*/) {
 static void reaches_the_weight_bound(void** /*state*/) {
   // Fixture: as test_fd_descent, the bound W / (3 sqrt(1 + mu^2)) of three contacts under one
   // load W (contacts 120 degrees apart at latitude -atan(1/mu)).
-  const SynthesisProblem p = sphere_problem(3);
-  ForceSolverWorkspace ws(3);
+  ThreeOnASphere f;
+  auto& [p, ws, start] = f;
   StochasticOptions o;
   o.max_evaluations = 3000;
   // Act.
-  const LocalOptimum lo = stochastic_search(p, perturbed_start(p.object.shape), o, ws);
+  const LocalOptimum lo = stochastic_search(p, start, o, ws);
   // Assert: within 1 % (the end of the schedule moves contacts by sigma_end = 0.002 rad).
   const double bound = kW / (3 * std::sqrt(1 + kMu * kMu));
   SG_ASSERT_TRUE_MSG(lo.nlp_value >= bound * (1 - 1e-9) && lo.nlp_value <= bound * 1.01, "value %.6f N, bound %.6f N",
@@ -82,9 +81,8 @@ static void reaches_the_weight_bound(void** /*state*/) {
 }
 
 static void infeasible_start_and_bad_options(void** /*state*/) {
-  SynthesisProblem p = sphere_problem(3);
-  ForceSolverWorkspace ws(3);
-  const std::vector<SurfacePoint> s = perturbed_start(p.object.shape);
+  ThreeOnASphere f;
+  auto& [p, ws, s] = f;
   p.min_distance_m = 0.1;  // more than the sphere's diameter allows for three contacts
   const LocalOptimum lo = stochastic_search(p, s, StochasticOptions{}, ws);
   assert_string_equal(lo.status.c_str(), "infeasible-start");
