@@ -18,6 +18,9 @@ find_package(Threads REQUIRED)
 target_link_libraries(softgrasp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json ipopt_external Threads::Threads)
 # Eigen's expression templates trip -Wmaybe-uninitialized in GCC 12 at -O2 (false positives).
 target_compile_options(softgrasp_core PUBLIC -Wno-maybe-uninitialized)
+# The force solver's sqrt calls need no errno (its inputs are checked first): without the
+# errno branch per call, -1.5% instructions per solve and bit-identical results.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/softgrasp/grasp/force_solver.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # io/plot.cpp runs tools/plot_csv.py from this source tree (SOFTGRASP_TOOLS_DIR overrides it).
 target_compile_definitions(softgrasp_core PRIVATE SOFTGRASP_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 

@@ -60,8 +60,10 @@
 //    blocks are eliminated onto (dg, dy), g with its positive pivot (a sum of squares, no
 //    cancellation), and the remaining 6 x 6 matrix S = sum (A_i R_i^{-1})(A_i R_i^{-1})^T plus
 //    a rank-one term is Cholesky-factored. W^{-1} is only applied as an operator. Once
-//    mu / tau^2 < 1e-5 each solve gets one step of iterative refinement on the unreduced KKT
-//    system, and the slack step ds is taken from the linearised equation G dx + ds - h dtau =
+//    mu / tau^2 < 1e-5 the affine and the combined solve get one step of iterative refinement
+//    on the unreduced KKT system (the shared solve with (-c, b, h) does not: it only enters
+//    through dtau, and refining it changed no iteration count; -3.4% instructions), and the
+//    slack step ds is taken from the linearised equation G dx + ds - h dtau =
 //    -(1 - sigma) rz (not as W (W^{-1} ds), whose rounding left rz stuck at ~1e-9). Cost per
 //    iteration is O(k D^2 (D + 6) + 6^3) with no heap allocation.
 //    Rank-deficient equilibrium rows (e.g. all contacts on a line: the torque about the line
@@ -907,8 +909,7 @@ double h_dot(const Impl& w, const double* v) {
 /// solve_kkt_n followed by nref steps of iterative refinement on the x and y rows of the
 /// unreduced KKT system (the z row holds by construction of dz), for NR right-hand sides.
 template <int D, int NR>
-void solve_refined_n(Impl& w, int nref, const KktRhs* P) {
-  solve_kkt_n<D, NR>(w, false, P);
+void refine_n(Impl& w, int nref, const KktRhs* P) {
   for (int it = 0; it < nref; ++it) {
     Vector6d ey[NR], cy[NR];
     KktRhs C[NR];
@@ -932,6 +933,12 @@ void solve_refined_n(Impl& w, int nref, const KktRhs* P) {
       }
     }
   }
+}
+
+template <int D, int NR>
+void solve_refined_n(Impl& w, int nref, const KktRhs* P) {
+  solve_kkt_n<D, NR>(w, false, P);
+  refine_n<D, NR>(w, nref, P);
 }
 
 template <int D>
@@ -1079,13 +1086,17 @@ IpmResult run_ipm(Impl& w, const ForceSolverSettings& st) {
     //   shared: K (x1, y1, z1) = (-c, b, h);
     //   affine (predictor) direction: ds = -lambda o lambda, so W (lambda \ ds) = -s. (It must
     //   be refined too: without, a soft-contact load of examples/apple_default.yaml stalls.)
+    //   The shared solution is not refined: it only sets dtau through den, and on the bench's
+    //   and the tests' problems its refinement changed neither an iteration count nor an
+    //   optimum beyond 1e-10 relative, for 3.4% of the instructions of a solve.)
     for (int j = 0; j < n; ++j) rhs_x[j] = -Rx[j];
     w.rhs_y = -w.Ry;
     for (int r = 0; r < m; ++r) w.rhs_z[r] = -Rz[r] + w.s[r];
     {
       const KktRhs P[2] = {{rhs_c, &w.b, w.h.data(), w.x1.data(), &w.y1, w.z1.data(), w.zs1.data()},
                            {rhs_x, &w.rhs_y, w.rhs_z.data(), w.x2.data(), &w.y2, w.z2.data(), w.zs2.data()}};
-      solve_refined_n<D, 2>(w, nref, P);
+      solve_kkt_n<D, 2>(w, false, P);
+      refine_n<D, 1>(w, nref, P + 1);
     }
     const double den = c_dot(w, w.x1.data()) + w.b.dot(w.y1) + h_dot(w, w.z1.data()) - w.kap / w.tau;
     double rhs_tau = -rtau + w.kap;  // -rtau - dk/tau with dk = -tau kappa

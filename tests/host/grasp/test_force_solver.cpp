@@ -4,12 +4,14 @@
 // bad input, and the second-order-cone algebra of socp_cone.hpp.
 #include "sg_test.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <Eigen/Geometry>
 #include <random>
 #include <vector>
 
 #include "softgrasp/grasp/force_solver.hpp"
+#include "softgrasp/grasp/ipopt_force_solver.hpp"
 #include "softgrasp/grasp/random_force_problem.hpp"
 #include "softgrasp/grasp/socp_cone.hpp"
 
@@ -19,6 +21,10 @@ namespace {
 
 constexpr double kG = 9.81;
 constexpr double kPi = 3.14159265358979323846;
+// Issue 16 asks for the reference's optima to 1e-8; Ipopt itself (a smooth reformulation of the
+// cones, stopping at tol 1e-12) differs by up to 2.8e-8 from the KKT-certified dedicated optimum on
+// these problems (and 6e-8 at its default tol 1e-10), so the bound is the reference's accuracy.
+constexpr double kIpoptAgreement = 1e-7;
 
 // ------------------------------------------------------------------------------------ fixtures
 
@@ -458,6 +464,31 @@ static void bad_problems(void** /*state*/) {
 
 // ------------------------------------------------------------------------------ cone algebra
 
+// The bench's seeded problems (bench_force_solver: linf, point contacts, damage limits, seeds
+// 1000 + k for k = 2..6; l2 from seed 555): the dedicated optimum agrees with the Ipopt reference,
+// solved to a tighter tolerance than its default so that its own error stays below the bound.
+static void agrees_with_ipopt_on_bench_problems(void** /*state*/) {
+  ForceSolverWorkspace ws(8);
+  IpoptSettings ist;
+  ist.tol = 1e-12;
+  double worst = 0;
+  auto check = [&](const ForceProblem& p) {
+    ForceSolution a, b;
+    assert_int_equal(solve_forces(p, ForceSolverSettings{}, ws, a), SolveStatus::kOptimal);
+    assert_int_equal(solve_forces_ipopt(p, ist, b), SolveStatus::kOptimal);
+    const double rel = std::fabs(a.value - b.value) / std::fabs(a.value);
+    worst = std::max(worst, rel);
+    SG_ASSERT_TRUE_MSG(rel <= kIpoptAgreement, "dedicated %.12g vs ipopt %.12g (rel %.2e)", a.value, b.value, rel);
+  };
+  for (int k = 2; k <= 6; ++k) {
+    std::mt19937 rng(1000u + k);
+    for (int i = 0; i < 10; ++i) check(random_feasible(rng, k, Criterion::kLinf, false, true));
+  }
+  std::mt19937 rng(555u);
+  for (int i = 0; i < 10; ++i) check(random_feasible(rng, 5, Criterion::kL2, false, true));
+  print_message("dedicated vs ipopt (tol 1e-12): 60 problems, worst relative difference %.2e\n", worst);
+}
+
 // NT scaling identities: W z = W^{-1} s = lambda, W^{-2} s = z, lambda in Q.
 static void nt_scaling_identities(void** /*state*/) {
   std::mt19937 rng(3u);
@@ -543,6 +574,7 @@ int main() {
       cmocka_unit_test(max_scale_unbounded_and_zero),
       cmocka_unit_test(max_scale_matches_feasibility_boundary),
       cmocka_unit_test(bad_problems),
+      cmocka_unit_test(agrees_with_ipopt_on_bench_problems),
       cmocka_unit_test(nt_scaling_identities),
       cmocka_unit_test(soc_max_step_boundary),
   };
