@@ -32,7 +32,7 @@
 //      with lambda = W z = W^{-1} s, ds = -lambda o lambda + sigma mu e - (W^{-1}ds_a) o (W dz_a),
 //      dk = -tau kappa + sigma mu - dtau_a dkappa_a. The system is solved as ECOS does: one KKT
 //      solve with right-hand side (-c, b, h) per iteration (shared by both directions) plus one
-//      per direction, then dtau from the last row. Step 0.99 of the distance to the boundary,
+//      per direction, then dtau from the last row. Step 0.98 of the distance to the boundary,
 //      computed in the NT-scaled space where the iterate is lambda (well centred).
 //    Why HSDE: infeasible loads (the common case in grasp synthesis) end with a Farkas
 //    certificate y, z (A^T y + G^T z = 0, z in K, b^T y + h^T z < 0) after a normal number of
@@ -1148,7 +1148,10 @@ IpmResult run_ipm(Impl& w, const ForceSolverSettings& st) {
     }
     const double dkap = (dk - w.kap * dtau) / w.tau;
     const double amax = max_step(w, dsv, w.dzl.data(), dtau, dkap);
-    const double alpha = std::min(0.999, 0.99 * amax);
+    // 0.98 of the way to the boundary (ECOS uses 0.99): a little more centred, fewer iterations
+    // on every bench and test set (k = 5 linf 10.65 -> 10.38, l2 11.47 -> 11.12, soft l2
+    // 11.95 -> 11.30); 0.95, 0.97, 0.995 and 0.999 all took more.
+    const double alpha = std::min(0.999, 0.98 * amax);
     if (!(alpha > 1e-10) || !std::isfinite(dtau)) {
       stop = SolveStatus::kMaxIterations;  // stalled
       break;
