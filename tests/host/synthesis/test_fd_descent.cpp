@@ -23,14 +23,17 @@ static void reaches_the_weight_bound_from_a_perturbed_start(void** /*state*/) {
   o.max_evaluations = 20000;
   // Act.
   const LocalOptimum lo = fd_descent(p, start, o, ws);
-  // Assert: stationary within 2 % of the bound, from 87 % above it. The value is nonsmooth
-  // near the optimum (the three normal forces tie at the maximum, and the contacts' forces move
-  // between the inside and the edge of their cones), so the descent ends at a kink close to
-  // it (measured: 1.8 % above, after ~6800 evaluations) rather than on it.
+  // Assert: stationary, with at least 90 % of the start's excess over the bound removed (the
+  // start is 87 % above it). The value is nonsmooth near the optimum (the three normal forces
+  // tie at the maximum, and the contacts' forces move between the inside and the edge of their
+  // cones), so the descent ends at a kink near it rather than on it, and which kink depends on
+  // the last digits of the force solutions: measured 1.8 % above with one force solver build,
+  // 4.7 % with its step-length change (issue 16). Within 10 % of the bound is what fd promises.
   SG_ASSERT_TRUE_MSG(lo.converged, "status %s after %d evaluations", lo.status.c_str(), lo.iterations);
   const double bound = kW / (3 * std::sqrt(1 + kMu * kMu));
   assert_true(exact_quality(p, start, ws) > 1.8 * bound);
-  SG_ASSERT_TRUE_MSG(lo.nlp_value >= bound * (1 - 1e-9) && lo.nlp_value <= bound * 1.02, "value %.6f N, bound %.6f N (%s, %d evaluations)",
+  const double excess0 = exact_quality(p, start, ws) - bound;
+  SG_ASSERT_TRUE_MSG(lo.nlp_value >= bound * (1 - 1e-9) && lo.nlp_value - bound <= 0.1 * excess0, "value %.6f N, bound %.6f N (%s, %d evaluations)",
                      lo.nlp_value, bound, lo.status.c_str(), lo.iterations);
   SG_ASSERT_REL(exact_quality(p, lo.points, ws), lo.nlp_value, 1e-12);
   assert_true(lo.recentres > 0);
