@@ -378,21 +378,32 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
   std::vector<Index> jac_r_, jac_c_;  ///< the Jacobian's pattern, in jacobian()'s order
 };
 
+// Eq. 3.4's inner problem, load by load, at one layout (the dedicated solver, soft contacts
+// through their fixed point, no margin).
+struct LayoutLoads {
+  LayoutLoads(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts) : model(make_grasp_model(pr, pts)), ws(pr.k) {
+    eo.compute_margin = false;
+  }
+  SolveStatus solve(const Vector6d& w_B) { return solve_load(model, w_B, eo, ws, scratch, sol); }
+  GraspModel model;
+  ForceSolverWorkspace ws;
+  EvalOptions eo;
+  ForceProblem scratch;
+  ForceSolution sol;
+};
+
 // Start forces: each active load's optimal forces at the start grasp (dedicated solver), so the
 // NLP starts feasible wherever the start is; torsion coefficients from those forces.
 void start_forces(const SynthesisProblem& pr, const std::vector<Vector6d>& loads, const std::vector<SurfacePoint>& pts,
                   SynthesisNlp& nlp, std::vector<double>& mu_t, double& t0) {
-  const GraspModel model = make_grasp_model(pr, pts);
-  ForceSolverWorkspace ws(pr.k);
-  EvalOptions eo;
-  eo.compute_margin = false;
-  ForceProblem scratch;
-  ForceSolution sol;
+  LayoutLoads ll(pr, pts);
+  const GraspModel& model = ll.model;
+  const ForceSolution& sol = ll.sol;
   std::vector<double>& x = nlp.x0();
   std::vector<double> fn_peak(static_cast<size_t>(pr.k), 0.0);
   t0 = 0;
   for (size_t j = 0; j < loads.size(); ++j) {
-    const SolveStatus st = solve_load(model, loads[j], eo, ws, scratch, sol);
+    const SolveStatus st = ll.solve(loads[j]);
     double sum = 0;
     for (int i = 0; i < pr.k; ++i) {
       const int c = nlp.fcol(static_cast<int>(j), i);
@@ -421,15 +432,10 @@ void start_forces(const SynthesisProblem& pr, const std::vector<Vector6d>& loads
 }  // namespace
 
 std::vector<double> load_values_N(const SynthesisProblem& pr, const std::vector<SurfacePoint>& pts) {
-  const GraspModel model = make_grasp_model(pr, pts);
-  ForceSolverWorkspace ws(pr.k);
-  EvalOptions eo;
-  eo.compute_margin = false;
-  ForceProblem scratch;
-  ForceSolution sol;
+  LayoutLoads ll(pr, pts);
   std::vector<double> v(pr.loads.size(), kInf);
   for (size_t j = 0; j < pr.loads.size(); ++j)
-    if (solve_load(model, pr.loads[j].w_B, eo, ws, scratch, sol) == SolveStatus::kOptimal) v[j] = sol.value;
+    if (ll.solve(pr.loads[j].w_B) == SolveStatus::kOptimal) v[j] = ll.sol.value;
   return v;
 }
 
