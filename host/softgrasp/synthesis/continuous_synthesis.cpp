@@ -61,12 +61,7 @@ class SynthesisNlp : public SynthesisTnlp<SynthesisNlp> {
   int n() const { return n_; }
   int t_index() const { return t_; }
 
-  // Surface points at x (the chart centres when x is the start).
-  std::vector<SurfacePoint> points_at(const double* x) {
-    layout_.update(x);
-    return layout_.points();
-  }
-  bool chart_active(const double* x) const { return layout_.chart_active(x); }
+  ContactLayout& layout() const { return layout_; }  ///< SynthesisTnlp's points_at, chart_active
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     n = n_;

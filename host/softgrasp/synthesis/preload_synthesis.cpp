@@ -152,11 +152,7 @@ class PreloadNlp : public SynthesisTnlp<PreloadNlp> {
   }
   double twist_scale(int q) const { return q < 3 ? kLength_m : s_th_; }
   std::vector<double>& x0() { return x0_; }
-  std::vector<SurfacePoint> points_at(const double* x) {
-    layout_.update(x);
-    return layout_.points();
-  }
-  bool chart_active(const double* x) const { return layout_.chart_active(x); }
+  ContactLayout& layout() const { return layout_; }  ///< SynthesisTnlp's points_at, chart_active
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h, IndexStyleEnum& style) override {
     n = n_;

@@ -6,6 +6,7 @@
 //   void prepare(const double* x);     // the contact layout (charts, points, normals) at x
 //   void jacobian(const double* x, std::vector<Index>* rows, std::vector<Index>* cols,
 //                 std::vector<Number>* vals) const;   // pattern when x == nullptr, else values
+//   ContactLayout& layout() const;     // the program's contact layout
 // (make SynthesisTnlp<Derived> a friend when jacobian is private).
 
 #include <coin/IpTNLP.hpp>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "softgrasp/grasp/force_problem.hpp"
+#include "softgrasp/synthesis/contact_layout.hpp"
 
 namespace softgrasp {
 
@@ -23,6 +25,15 @@ class SynthesisTnlp : public Ipopt::TNLP {
   using Number = Ipopt::Number;
 
   const std::vector<double>& solution() const { return xs_; }
+
+  /// Surface points at x (the chart centres when x is the start).
+  std::vector<SurfacePoint> points_at(const double* x) {
+    ContactLayout& l = static_cast<Derived&>(*this).layout();
+    l.update(x);
+    return l.points();
+  }
+  /// True when a chart coordinate at x is beyond the re-centring threshold.
+  bool chart_active(const double* x) const { return static_cast<const Derived&>(*this).layout().chart_active(x); }
   double final_value() const { return final_value_; }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index nele, Index* iRow, Index* jCol, Number* values) override {
