@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
     if (opt.verify_only) std::printf(" none (verify only)");
     else if (opt.mass_erase) std::printf(" (mass erase)");
     for (uint16_t n : r.erased_sectors) std::printf(" %u", n);
-    std::printf("; retried blocks: %d\n", r.block_retries);
+    std::printf("; retried blocks: %d; erase retries: %d; blocks read again: %d\n", r.block_retries, r.erase_retries, r.verify_rereads);
     return kExitOk;
   } catch (const InputError& e) {
     std::fprintf(stderr, "softgrasp-flash: %s\n", e.what());

@@ -4,6 +4,9 @@
 // softgrasp-flash against that path (tests/support/serial_pty makes libserialport accept it).
 //   softgrasp-sim-bootloader [--pid 0x413] [--erase-scale S] [--fill BYTE] [--dump FILE]
 //       [--exit-after-go] [--nack-command N] [--nack-write N] [--drop-in-write N] [--reset-in-write N]
+//       [--nack-erase N] [--corrupt-in-read N] [--hangup-in-erase N]
+// --hangup-in-erase N plays a USB adapter unplugged while the n-th erase runs: the pty is closed
+// (the host's port hangs up) and the simulator exits.
 // --dump FILE writes the whole flash (raw, from the flash base) after every Go and at exit,
 // through a temporary file and a rename. After a Go without --exit-after-go the device returns
 // to its bootloader (as a reset with BOOT0 held high would), waiting for autobaud.
@@ -79,6 +82,9 @@ int main(int argc, char** argv) {
   app.add_option("--nack-write", faults.nack_write, "NACK the n-th Write Memory");
   app.add_option("--drop-in-write", faults.drop_in_write, "lose one byte of the n-th Write Memory");
   app.add_option("--reset-in-write", faults.reset_in_write, "reset in the middle of the n-th Write Memory");
+  app.add_option("--nack-erase", faults.nack_erase, "NACK the n-th erase");
+  app.add_option("--corrupt-in-read", faults.corrupt_in_read, "flip a bit of the n-th Read Memory reply on the line");
+  app.add_option("--hangup-in-erase", faults.hangup_in_erase, "close the pty (an unplugged adapter) during the n-th erase, then exit");
   CLI11_PARSE(app, argc, argv);
 
   SimConfig cfg;
@@ -152,6 +158,11 @@ int main(int argc, char** argv) {
       std::size_t k;
       while ((k = dev.take_output(out, sizeof out)) > 0)
         if (!write_all(master, out, k)) g_stop = 1;
+      if (dev.hung_up()) {
+        std::fprintf(stderr, "softgrasp-sim-bootloader: the adapter vanishes (--hangup-in-erase)\n");
+        g_stop = 1;
+        break;
+      }
       if (dev.running()) {
         std::fprintf(stderr, "softgrasp-sim-bootloader: Go 0x%08X\n", dev.go_address());
         if (!dump_flash(dump_path, dev.flash())) std::fprintf(stderr, "softgrasp-sim-bootloader: cannot write %s\n", dump_path.c_str());

@@ -26,6 +26,13 @@ FlashResult fail(FlashResult r, FlashStatus s, const std::string& msg) {
   return r;
 }
 
+// to_string(s), with the port's own reason for an I/O error ("the port hung up ...").
+std::string why(const Stm32Bootloader& bl, BlStatus s) {
+  std::string w = to_string(s);
+  if (s == BlStatus::kIoError && !bl.port_error().empty()) w += ": " + bl.port_error();
+  return w;
+}
+
 FlashStatus status_of(BlStatus s) {
   switch (s) {
     case BlStatus::kNack: return FlashStatus::kNack;
@@ -46,6 +53,7 @@ const char* to_string(FlashStatus s) {
     case FlashStatus::kTooLarge: return "image larger than flash";
     case FlashStatus::kDeviceReset: return "device reset";
     case FlashStatus::kVerifyMismatch: return "verify mismatch";
+    case FlashStatus::kLineErrors: return "unreliable serial line";
     case FlashStatus::kGoFailed: return "go failed";
     case FlashStatus::kIoError: return "serial I/O error";
   }
@@ -121,12 +129,12 @@ FlashResult flash_image(Stm32Bootloader& bl, const FirmwareImage& image, const F
   };
   BlStatus s = bl.sync();
   if (s != BlStatus::kOk)
-    return fail(r, status_of(s), std::string("no answer to autobaud (0x7F, twice): ") + to_string(s) +
+    return fail(r, status_of(s), std::string("no answer to autobaud (0x7F, twice): ") + why(bl, s) +
                                       "; is the board in its bootloader (BOOT0 high, then reset)?");
   BootloaderInfo info;
-  if ((s = bl.get(info)) != BlStatus::kOk) return fail(r, status_of(s), std::string("Get (0x00): ") + to_string(s));
+  if ((s = bl.get(info)) != BlStatus::kOk) return fail(r, status_of(s), std::string("Get (0x00): ") + why(bl, s));
   r.bootloader_version = info.version;
-  if ((s = bl.get_id(r.pid)) != BlStatus::kOk) return fail(r, status_of(s), std::string("Get ID (0x02): ") + to_string(s));
+  if ((s = bl.get_id(r.pid)) != BlStatus::kOk) return fail(r, status_of(s), std::string("Get ID (0x02): ") + why(bl, s));
   const ChipInfo* chip = find_chip(r.pid);
   const ChipInfo* expected = find_chip(opt.expected_pid);
   const std::string expected_name = expected ? expected->name : "the expected part";
@@ -153,7 +161,7 @@ FlashResult flash_image(Stm32Bootloader& bl, const FirmwareImage& image, const F
     if (st == BlStatus::kNack) return true;  // the device is waiting for a command again
     if (st == BlStatus::kIoError) {
       out = FlashStatus::kIoError;
-      msg = std::string(what) + " at " + hex32(address) + ": serial I/O error";
+      msg = std::string(what) + " at " + hex32(address) + ": " + why(bl, st);
       return false;
     }
     if (bl.resync() == BlStatus::kOk) return true;
@@ -172,10 +180,19 @@ FlashResult flash_image(Stm32Bootloader& bl, const FirmwareImage& image, const F
   if (!opt.verify_only) {
     report("erase", 0, plan.mass_erase ? 1 : plan.sectors.size());
     const int timeout = plan.erase_timeout_ms + opt.erase_margin_ms;
-    s = plan.mass_erase ? bl.mass_erase(timeout, legacy) : bl.erase_pages(plan.sectors, timeout, legacy);
-    if (s != BlStatus::kOk)
-      return fail(r, status_of(s), std::string(plan.mass_erase ? "mass erase" : "erase of sectors") + ": " + to_string(s) +
-                                       (s == BlStatus::kNack ? " (write-protected or read-protected flash?)" : ""));
+    const std::string erase_what = plan.mass_erase ? "mass erase" : "erase of sectors";
+    for (int attempt = 0;; ++attempt) {
+      s = plan.mass_erase ? bl.mass_erase(timeout, legacy) : bl.erase_pages(plan.sectors, timeout, legacy);
+      if (s == BlStatus::kOk) break;
+      if (attempt == opt.block_retries)
+        return fail(r, status_of(s), erase_what + " failed " + std::to_string(attempt + 1) + " times (" + why(bl, s) + ")" +
+                                         (s == BlStatus::kNack ? "; is the flash write-protected or read-protected?" : ""));
+      if (s == BlStatus::kIoError) return fail(r, FlashStatus::kIoError, erase_what + ": " + why(bl, s));
+      FlashStatus st = FlashStatus::kOk;
+      std::string msg;
+      if (!recover(s, plan.go_address, erase_what.c_str(), st, msg)) return fail(r, st, msg);
+      ++r.erase_retries;
+    }
     r.erased_sectors = plan.sectors;
     if (plan.mass_erase) {
       r.erased_sectors.clear();
@@ -208,29 +225,57 @@ FlashResult flash_image(Stm32Bootloader& bl, const FirmwareImage& image, const F
   // Read back and compare every block.
   std::size_t done = 0, total = 0;
   for (const WriteBlock& b : plan.blocks) total += b.data.size();
-  std::vector<uint8_t> back(kMaxBlockBytes);
-  for (const WriteBlock& b : plan.blocks) {
+  std::vector<uint8_t> back(kMaxBlockBytes), first_read(kMaxBlockBytes);
+  // One Read Memory of block b into out, with the retries of a block; false with r failed.
+  auto read_block = [&](const WriteBlock& b, uint8_t* out, FlashResult& res) -> bool {
     BlStatus last = BlStatus::kOk;
     int attempt = 0;
     for (; attempt <= opt.block_retries; ++attempt) {
-      last = bl.read_memory(b.address, back.data(), b.data.size());
-      if (last == BlStatus::kOk) break;
-      ++r.block_retries;
+      last = bl.read_memory(b.address, out, b.data.size());
+      if (last == BlStatus::kOk) return true;
+      ++res.block_retries;
       FlashStatus st = FlashStatus::kOk;
       std::string msg;
-      if (!recover(last, b.address, "read-back", st, msg)) return fail(r, st, msg);
-    }
-    if (last != BlStatus::kOk)
-      return fail(r, status_of(last), "reading back " + hex32(b.address) + " failed " + std::to_string(attempt) + " times (" +
-                                          to_string(last) + "); is the flash read-protected?");
-    std::size_t differ = 0, first = 0;
-    for (std::size_t i = 0; i < b.data.size(); ++i)
-      if (b.is_image[i] && back[i] != b.data[i]) {
-        if (differ++ == 0) first = i;
+      if (!recover(last, b.address, "read-back", st, msg)) {
+        res = fail(res, st, msg);
+        return false;
       }
+    }
+    res = fail(res, status_of(last), "reading back " + hex32(b.address) + " failed " + std::to_string(attempt) + " times (" +
+                                         why(bl, last) + "); is the flash read-protected?");
+    return false;
+  };
+  auto differing = [](const WriteBlock& b, const uint8_t* got, std::size_t* first) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < b.data.size(); ++i)
+      if (b.is_image[i] && got[i] != b.data[i] && n++ == 0) *first = i;
+    return n;
+  };
+  for (const WriteBlock& b : plan.blocks) {
+    if (!read_block(b, back.data(), r)) return r;
+    std::size_t first = 0, differ = differing(b, back.data(), &first);
+    // A block that differs is read again before it is judged (AN3155 reads carry no checksum: a
+    // byte corrupted on the line looks like a byte wrong in flash). The same bytes twice: the
+    // flash holds them. A read that matches: the line corrupted the first. Reads that disagree
+    // with each other every time: the line is unreliable.
+    bool confirmed = false;
+    for (int again = 1; differ && again < opt.verify_reads; ++again) {
+      std::copy(back.begin(), back.begin() + static_cast<long>(b.data.size()), first_read.begin());
+      ++r.verify_rereads;
+      if (!read_block(b, back.data(), r)) return r;
+      differ = differing(b, back.data(), &first);
+      if (differ && std::equal(back.begin(), back.begin() + static_cast<long>(b.data.size()), first_read.begin())) {
+        confirmed = true;
+        break;
+      }
+    }
+    if (differ && !confirmed)
+      return fail(r, FlashStatus::kLineErrors,
+                  "the block at " + hex32(b.address) + " read back differently on each of " + std::to_string(opt.verify_reads) +
+                      " reads: bytes are corrupted on the serial line (a lower --baud, a shorter cable, a common ground?)");
     if (differ) {
-      char msg[200];
-      std::snprintf(msg, sizeof msg, "verify failed at 0x%08X: expected 0x%02X, read back 0x%02X (%zu of %zu bytes differ in the block at 0x%08X)",
+      char msg[240];
+      std::snprintf(msg, sizeof msg, "verify failed at 0x%08X: expected 0x%02X, read back 0x%02X twice (%zu of %zu bytes differ in the block at 0x%08X)",
                     b.address + static_cast<uint32_t>(first), b.data[first], back[first], differ, b.data.size(), b.address);
       return fail(r, FlashStatus::kVerifyMismatch,
                   std::string(msg) + (opt.verify_only ? "" : "; the flash does not hold the image: run softgrasp-flash again"));
@@ -240,7 +285,7 @@ FlashResult flash_image(Stm32Bootloader& bl, const FirmwareImage& image, const F
     report("verify", done, total);
   }
   if (opt.go && (s = bl.go(plan.go_address)) != BlStatus::kOk)
-    return fail(r, FlashStatus::kGoFailed, "the image is written and verified, but Go " + hex32(plan.go_address) + ": " + to_string(s));
+    return fail(r, FlashStatus::kGoFailed, "the image is written and verified, but Go " + hex32(plan.go_address) + ": " + why(bl, s));
   r.status = FlashStatus::kOk;
   char msg[200];
   std::snprintf(msg, sizeof msg, "%s %zu bytes verified on %s (bootloader v%u.%u)%s", opt.verify_only ? "verify only:" : "flashed",

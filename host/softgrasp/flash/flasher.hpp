@@ -1,8 +1,10 @@
 // The flashing procedure on top of the AN3155 client (stm32_bootloader.hpp):
 //   sync (0x7F) -> Get (version, commands) -> Get ID (refuse another chip unless forced)
 //   -> plan: the sectors the image touches (or a mass erase), the 256-byte write blocks
-//   -> erase -> write every block (a NACK or a lost byte: resync and retry that block)
-//   -> read back every block and compare -> Go to the image's vector table.
+//   -> erase (a NACK: retried as a block is) -> write every block (a NACK or a lost byte: resync
+//   and retry that block) -> read back every block and compare (a block that differs is read
+//   again: a byte corrupted on the line is not a flash that differs) -> Go to the vector table.
+// A port that hangs up (an unplugged adapter) ends the run at once with kIoError.
 // Success means the read-back matched: nothing else returns FlashStatus::kOk.
 #pragma once
 
@@ -41,7 +43,8 @@ struct FlashOptions {
   bool go = true;
   bool verify_only = false;    // no erase, no write: read back and compare only
   uint16_t expected_pid = kPidStm32F405;
-  int block_retries = 3;       // per block, after a NACK or a timeout
+  int block_retries = 3;       // per block and for the erase, after a NACK or a timeout
+  int verify_reads = 3;        // reads of a block whose read-back differs, before judging it
   int erase_margin_ms = 2000;
 };
 
@@ -53,7 +56,8 @@ enum class FlashStatus {
   kUnknownChip,     // Get ID not in the chip table
   kTooLarge,        // the image does not fit the chip's flash (bad input)
   kDeviceReset,     // the device restarted in the middle (answers autobaud again)
-  kVerifyMismatch,  // read-back differs
+  kVerifyMismatch,  // read-back differs, the same way on a second read
+  kLineErrors,      // read-backs of one block disagree with each other: the line corrupts bytes
   kGoFailed,        // verified, but Go was refused
   kIoError,
 };
@@ -69,6 +73,8 @@ struct FlashResult {
   std::vector<uint16_t> erased_sectors;
   std::size_t bytes_written = 0, bytes_verified = 0;
   int block_retries = 0;  // retried blocks (NACK or resync)
+  int erase_retries = 0;  // erase requests sent again (NACK or resync)
+  int verify_rereads = 0; // blocks read again because a read-back differed from the image
 };
 
 // phase: "erase" (units: sectors), "write", "verify" (units: bytes).

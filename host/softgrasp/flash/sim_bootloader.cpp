@@ -170,6 +170,12 @@ void SimBootloader::on_erase_complete() {
   const uint16_t hdr = static_cast<uint16_t>(buf_[0] << 8 | buf_[1]);
   uint8_t x = 0;
   for (std::size_t i = 0; i + 1 < buf_.size(); ++i) x ^= buf_[i];
+  ++erase_requests_;  // every well-framed erase request counts for the faults, NACKed or not
+  if (erase_requests_ == cfg_.faults.hangup_in_erase) {
+    state_ = State::kHungUp;  // deaf from now on
+    return;
+  }
+  if (erase_requests_ == cfg_.faults.nack_erase) return nack();
   if (hdr == 0xFFFF) {  // mass erase: FF FF then checksum 00
     if (buf_[2] != 0x00) return nack();
     ++counters_.erases;
@@ -194,6 +200,7 @@ void SimBootloader::on_erase_complete() {
 void SimBootloader::receive(uint8_t b) {
   switch (state_) {
     case State::kRunning:
+    case State::kHungUp:
       return;
     case State::kAutobaud:
       if (deaf_bytes_ > 0) {
@@ -226,6 +233,7 @@ void SimBootloader::receive(uint8_t b) {
         ack();
         ++counters_.reads;
         for (std::size_t i = 0; i < n; ++i) out_.push_back(mem[i]);
+        if (counters_.reads == cfg_.faults.corrupt_in_read) out_[out_.size() - n + n / 2] ^= 0x10;  // in transit
         buf_.clear();
         state_ = State::kCommand;
       }

@@ -31,6 +31,9 @@ struct SimFaults {
   int nack_write = 0;      // NACK the n-th Write Memory after its data (nothing programmed)
   int drop_in_write = 0;   // lose one data byte of the n-th Write Memory (the host must resync)
   int reset_in_write = 0;  // reset half way through the n-th Write Memory's data: autobaud lost
+  int nack_erase = 0;      // NACK the n-th erase once its list arrived (nothing erased)
+  int corrupt_in_read = 0; // flip one bit of one data byte of the n-th Read Memory reply (the line, not the flash)
+  int hangup_in_erase = 0; // the adapter vanishes once the n-th erase's list arrived (hung_up(); the pty server closes)
 };
 
 struct SimConfig {
@@ -58,6 +61,7 @@ class SimBootloader {
   std::size_t pending_output() const { return out_.size(); }
 
   bool running() const { return state_ == State::kRunning; }  // after Go
+  bool hung_up() const { return state_ == State::kHungUp; }  // SimFaults::hangup_in_erase struck: nothing more is answered
   bool go_happened() const { return go_address_set_; }
   uint32_t go_address() const { return go_address_; }
   void reboot();  // back into the bootloader, waiting for autobaud (flash kept)
@@ -69,7 +73,7 @@ class SimBootloader {
   static const std::vector<uint8_t>& command_list();
 
  private:
-  enum class State { kAutobaud, kCommand, kComplement, kAddress, kReadLength, kWriteData, kEraseHeader, kEraseBody, kRunning };
+  enum class State { kAutobaud, kCommand, kComplement, kAddress, kReadLength, kWriteData, kEraseHeader, kEraseBody, kRunning, kHungUp };
   void ack() { out_.push_back(0x79); }
   void nack();
   void start_command(uint8_t code);
@@ -93,6 +97,7 @@ class SimBootloader {
   bool write_dropped_ = false;
   std::size_t deaf_bytes_ = 0;  // bytes lost while rebooting after an injected reset
   int current_write_ = 0;
+  int erase_requests_ = 0;
   bool go_address_set_ = false;
   uint32_t go_address_ = 0;
   SimCounters counters_;

@@ -77,6 +77,8 @@ class Stm32Bootloader {
   const BootloaderTimeouts& timeouts() const { return t_; }
   // Detail of the last kBadReply (what arrived where an ACK was expected), for messages.
   const std::string& last_detail() const { return detail_; }
+  // The port's reason for the last kIoError ("the port hung up ..."), "" when it gives none.
+  std::string port_error() const { return port_.last_error(); }
 
  private:
   BlStatus send(const uint8_t* data, std::size_t n);

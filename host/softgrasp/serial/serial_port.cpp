@@ -1,9 +1,15 @@
 // serial_port.hpp over libserialport 0.1.1 (sigrok). Every blocking call takes the caller's
-// timeout (sp_blocking_read/write with a millisecond bound), so nothing here can hang.
+// timeout (poll() with a millisecond bound, sp_blocking_write), so nothing here can hang, and a
+// hang-up is an error at once.
 #include "softgrasp/serial/serial_port.hpp"
 
 #include <libserialport.h>
+#include <poll.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
 #include <string>
 
 #include "softgrasp/common/error.hpp"
@@ -51,18 +57,56 @@ class LibSerialPort final : public SerialPort {
   }
   long write(const uint8_t* data, std::size_t n, int timeout_ms) override {
     if (n == 0) return 0;
-    const sp_return r = sp_blocking_write(port_, data, n, static_cast<unsigned>(timeout_ms < 0 ? 0 : timeout_ms));
-    return r < 0 ? -1 : static_cast<long>(r);
+    return write_checked(data, n, timeout_ms);
   }
+  // Not sp_blocking_read: at a hang-up the tty polls readable and reads 0 bytes, and
+  // libserialport 0.1.1 loops on that until the timeout at full CPU (28 s in a mid-erase unplug).
+  // Here poll() tells a hang-up (POLLHUP/POLLERR, or readable with nothing to read) from data.
   long read(uint8_t* data, std::size_t n, int timeout_ms) override {
     if (n == 0) return 0;
-    if (timeout_ms <= 0) {
-      const sp_return r = sp_nonblocking_read(port_, data, n);
-      return r < 0 ? -1 : static_cast<long>(r);
+    const int h = fd();
+    if (h < 0) {
+      error_ = "the port is not open";
+      return -1;
     }
-    const sp_return r = sp_blocking_read(port_, data, n, static_cast<unsigned>(timeout_ms));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms < 0 ? 0 : timeout_ms);
+    std::size_t got = 0;
+    for (;;) {
+      const sp_return r = sp_nonblocking_read(port_, data + got, n - got);
+      if (r < 0) {
+        error_ = "read failed: " + last_sp_error();
+        return got ? static_cast<long>(got) : -1;
+      }
+      got += static_cast<std::size_t>(r);
+      if (got == n) return static_cast<long>(got);
+      const auto left = std::max<long long>(
+          0, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count());
+      pollfd pf{h, POLLIN, 0};  // with left 0 too: a hang-up shows even to a non-blocking read
+      const int pr = ::poll(&pf, 1, static_cast<int>(left));
+      if (pr < 0) {
+        if (errno == EINTR) continue;
+        error_ = std::string("poll failed: ") + std::strerror(errno);
+        return got ? static_cast<long>(got) : -1;
+      }
+      if (pr == 0) {
+        if (left == 0) return static_cast<long>(got);
+        continue;
+      }
+      if (pf.revents & (POLLHUP | POLLERR | POLLNVAL)) {
+        // Bytes that arrived before the hang-up are still delivered; the next call reports it.
+        const sp_return last = sp_nonblocking_read(port_, data + got, n - got);
+        if (last > 0) return static_cast<long>(got + static_cast<std::size_t>(last));
+        error_ = "the port hung up (the adapter was unplugged, reset or lost power)";
+        return got ? static_cast<long>(got) : -1;
+      }
+    }
+  }
+  long write_checked(const uint8_t* data, std::size_t n, int timeout_ms) {
+    const sp_return r = sp_blocking_write(port_, data, n, static_cast<unsigned>(timeout_ms < 0 ? 0 : timeout_ms));
+    if (r < 0) error_ = "write failed: " + last_sp_error();
     return r < 0 ? -1 : static_cast<long>(r);
   }
+  std::string last_error() const override { return error_; }
   void flush_input() override { sp_flush(port_, SP_BUF_INPUT); }
   bool set_dtr(bool on) override { return sp_set_dtr(port_, on ? SP_DTR_ON : SP_DTR_OFF) == SP_OK; }
   bool set_rts(bool on) override { return sp_set_rts(port_, on ? SP_RTS_ON : SP_RTS_OFF) == SP_OK; }
@@ -75,6 +119,7 @@ class LibSerialPort final : public SerialPort {
  private:
   sp_port* port_;
   std::string name_;
+  std::string error_;
 };
 
 }  // namespace

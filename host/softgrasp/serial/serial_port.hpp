@@ -47,7 +47,8 @@ class SerialPort {
   // or -1 on an I/O error.
   virtual long write(const uint8_t* data, std::size_t n, int timeout_ms) = 0;
   // Reads up to n bytes, returning as soon as n arrived or timeout_ms passed; returns the number
-  // read (0 on timeout), or -1 on an I/O error.
+  // read (0 on timeout), or -1 on an I/O error - a hang-up included (a USB adapter unplugged:
+  // the tty then reads end-of-file at once, which is never taken for a timeout).
   virtual long read(uint8_t* data, std::size_t n, int timeout_ms) = 0;
   // Discards what is waiting in the input buffer.
   virtual void flush_input() = 0;
@@ -57,6 +58,8 @@ class SerialPort {
   virtual const std::string& name() const = 0;
   // The OS descriptor, for poll() in event loops (SLCAN's poll_fd); -1 when there is none.
   virtual int fd() const { return -1; }
+  // Why the last read/write returned -1, in words ("the port hung up: ..."); "" when unknown.
+  virtual std::string last_error() const { return {}; }
 };
 
 std::unique_ptr<SerialPort> open_serial_port(const std::string& name, const SerialSettings& s);

@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -243,6 +245,62 @@ static void test_list_shows_usb_adapter(void**) {
                      "--list printed:\n%s", r.out.c_str());
 }
 
+// The adapter unplugged while a mass erase runs (its deadline: 32 s + the 2 s margin): the port
+// hangs up and the run ends at once with the reason, not after the deadline at full CPU.
+static void test_adapter_unplugged_mid_erase_fails_at_once(void**) {
+  const std::string path = write_file("gen.bin", generated_image());
+  Sim s;
+  start_sim(s, {"--hangup-in-erase", "1"});
+  const auto t0 = std::chrono::steady_clock::now();
+  const sg_pty::Run r = flash(s, {"--mass-erase", path});
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  SG_ASSERT_TRUE_MSG(r.code == 1, "exit %d: %s", r.code, r.err.c_str());
+  SG_ASSERT_TRUE_MSG(strstr(r.err.c_str(), "mass erase") && strstr(r.err.c_str(), "hung up"), "stderr: %s", r.err.c_str());
+  // A bound on a hang, not a speed goal: well inside the 34 s erase deadline.
+  SG_ASSERT_TRUE_MSG(took_s < 15.0, "softgrasp-flash took %.1f s", took_s);
+  assert_int_equal(sg_pty::wait_bounded(s.dev.pid, 5.0), 0);  // the simulator ended with its pty
+  s.dev.pid = -1;
+}
+
+// A NACKed erase is sent again (as a block is); with --retries 0 it is not, and the run fails.
+static void test_nacked_erase_retried(void**) {
+  const Bytes img = generated_image();
+  const std::string path = write_file("gen.bin", img);
+  Sim s;
+  start_sim(s, {"--nack-erase", "1", "--fill", "0"});
+  const sg_pty::Run r = flash(s, {path});
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  SG_ASSERT_TRUE_MSG(strstr(r.out.c_str(), "erase retries: 1;"), "stdout: %s", r.out.c_str());
+  expect_flash_holds(final_flash(s), img, 0xC000, 0x00);
+  Sim t;
+  start_sim(t, {"--nack-erase", "1"});
+  const sg_pty::Run q = flash(t, {"--retries", "0", path});
+  SG_ASSERT_TRUE_MSG(q.code == 1, "exit %d: %s", q.code, q.err.c_str());
+  SG_ASSERT_TRUE_MSG(strstr(q.err.c_str(), "erase of sectors failed 1 times (NACK)"), "stderr: %s", q.err.c_str());
+}
+
+// One byte corrupted on the line during the read-back (the 2nd Read Memory): read again, it
+// matches, the flash is fine. A flash that really differs (an image verified against another)
+// reads back the same wrong bytes twice: a verify mismatch naming the address.
+static void test_read_back_corruption_read_again(void**) {
+  const Bytes img = generated_image();
+  const std::string path = write_file("gen.bin", img);
+  Sim s;
+  start_sim(s, {"--corrupt-in-read", "2"});
+  sg_pty::Run r = flash(s, {path});
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  SG_ASSERT_TRUE_MSG(strstr(r.out.c_str(), "blocks read again: 1"), "stdout: %s", r.out.c_str());
+  Bytes other = img;
+  other[256 + 17] ^= 0x01;  // block 2, byte 17
+  const std::string other_path = write_file("other.bin", other);
+  r = flash(s, {"--verify-only", other_path});
+  SG_ASSERT_TRUE_MSG(r.code == 1, "exit %d: %s", r.code, r.err.c_str());
+  char want[96];
+  std::snprintf(want, sizeof want, "verify failed at 0x%08X: expected 0x%02X, read back 0x%02X twice", 0x08000000u + 256 + 17, other[256 + 17], img[256 + 17]);
+  SG_ASSERT_TRUE_MSG(strstr(r.err.c_str(), want), "stderr: %s\nwanted: %s", r.err.c_str(), want);
+  expect_flash_holds(final_flash(s), img, 1024 * 1024, 0xFF);
+}
+
 int main() {
   signal(SIGPIPE, SIG_IGN);
   const struct CMUnitTest tests[] = {
@@ -254,6 +312,9 @@ int main() {
       cmocka_unit_test(test_bad_input_exit_2),
       cmocka_unit_test(test_no_answer_and_boot_sequence),
       cmocka_unit_test(test_list_shows_usb_adapter),
+      cmocka_unit_test(test_adapter_unplugged_mid_erase_fails_at_once),
+      cmocka_unit_test(test_nacked_erase_retried),
+      cmocka_unit_test(test_read_back_corruption_read_again),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

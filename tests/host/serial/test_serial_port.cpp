@@ -118,6 +118,30 @@ static void test_8n1_and_errors(void**) {
   }
 }
 
+// An adapter unplugged mid-read: the tty hangs up and reads end-of-file at once. read() must say
+// so (-1, "hung up") instead of taking end-of-file for "nothing yet" until its timeout (a
+// mid-erase unplug spun softgrasp-flash at full CPU for the 28 s of its erase timeout).
+static void test_hangup_is_an_error_at_once(void**) {
+  // A second pty, made before the namespace (grantpt fails inside it), slave not held open.
+  const int master = std::atoi(std::getenv("SG_TEST_PTY2_MASTER"));
+  const std::string slave = std::getenv("SG_TEST_PTY2_SLAVE");
+  auto port = open_serial_port(slave, SerialSettings{});
+  const uint8_t ping = 0x7F;
+  assert_int_equal(port->write(&ping, 1, 500), 1);
+  close(master);  // the adapter is gone
+  uint8_t in[4];
+  const int timeout_ms = 60000;
+  const auto t0 = std::chrono::steady_clock::now();
+  const long r = port->read(in, sizeof in, timeout_ms);
+  const double waited_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  assert_int_equal(r, -1);
+  SG_ASSERT_TRUE_MSG(port->last_error().find("hung up") != std::string::npos, "last_error '%s'", port->last_error().c_str());
+  // Not a speed goal: the read did not sit out the timeout it was given.
+  SG_ASSERT_TRUE_MSG(waited_ms < timeout_ms / 2, "read returned after %.0f ms of its %d ms timeout", waited_ms, timeout_ms);
+  assert_int_equal(port->read(in, 1, 0), -1);  // a non-blocking read sees it too
+  assert_true(port->write(&ping, 1, 100) < 1);
+}
+
 int main(int argc, char** argv) {
   if (!sg_pty::inside_ns()) {
     // The pty is made before entering the namespace, so that sg-pty-ns can alias it; the master
@@ -133,6 +157,10 @@ int main(int argc, char** argv) {
     tcsetattr(keep, TCSANOW, &t);
     setenv("SG_TEST_PTY_MASTER", std::to_string(g_master).c_str(), 1);
     setenv("SG_TEST_PTY_SLAVE", slave.c_str(), 1);
+    const int master2 = posix_openpt(O_RDWR | O_NOCTTY);
+    if (master2 < 0 || grantpt(master2) != 0 || unlockpt(master2) != 0) return 1;
+    setenv("SG_TEST_PTY2_MASTER", std::to_string(master2).c_str(), 1);
+    setenv("SG_TEST_PTY2_SLAVE", ptsname(master2), 1);
     sg_pty::reexec_inside(argc, argv, {"--usb", "ttyACM7=" + slave + ",0483:5740,STMicroelectronics,STM32 Virtual ComPort,SG0001"});
     std::fprintf(stderr, "cannot run %s\n", sg_pty::ns_tool().c_str());
     return 1;
@@ -145,6 +173,7 @@ int main(int argc, char** argv) {
       cmocka_unit_test(test_list_shows_usb_ids),
       cmocka_unit_test(test_open_8e1_and_move_bytes),
       cmocka_unit_test(test_8n1_and_errors),
+      cmocka_unit_test(test_hangup_is_an_error_at_once),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
