@@ -1,6 +1,7 @@
 // softgrasp log FILE [--lcm-url URL] [--channels REGEX] [--duration S]: record LCM traffic
 // (lcm-logger underneath, host/softgrasp/comm/log_record.hpp) until --duration has passed or
-// Ctrl-C; FILE appears only once the log is closed. Then a line per channel with its count.
+// Ctrl-C; FILE appears only once the log is closed. Then a line per channel with its count, and
+// what was lost and where (comm/log_loss.hpp): exit 1 when anything was, unless --allow-loss.
 #include <csignal>
 #include <cstdio>
 
@@ -18,6 +19,7 @@ softgrasp::cli::Command add_log_command(CLI::App& parent) {
   struct Args {
     std::string lcm_url = channels::kDefaultUrl, regex = channels::kAllRegex;
     double duration_s = 0;
+    bool allow_loss = false;
   };
   auto a = std::make_shared<Args>();
   cli::Command c;
@@ -28,6 +30,7 @@ softgrasp::cli::Command add_log_command(CLI::App& parent) {
   p->add_option("--lcm-url", a->lcm_url, "LCM provider (default udpm://239.255.76.67:7667?ttl=0)");
   p->add_option("--channels", a->regex, "channels to record, a regular expression (default SOFTGRASP_.*)");
   p->add_option("--duration", a->duration_s, "stop after this many seconds (default: at Ctrl-C)")->check(CLI::NonNegativeNumber);
+  p->add_flag("--allow-loss", a->allow_loss, "exit 0 even when messages were lost (they are still reported)");
   c.run = [a, file = c.file]() {
     comm::LogRecordOptions o;
     o.lcm_url = a->lcm_url;
@@ -57,6 +60,11 @@ softgrasp::cli::Command add_log_command(CLI::App& parent) {
       text += b;
     }
     cli::print(text);
+    if (r.loss.any()) {
+      std::fprintf(stderr, "softgrasp log: messages were LOST while recording %s:\n%s%s", file->c_str(), r.loss.describe().c_str(),
+                   a->allow_loss ? "" : "(the log is written; --allow-loss exits 0)\n");
+      if (!a->allow_loss) return 1;
+    }
     return cli::kExitOk;
   };
   return c;

@@ -7,9 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -55,6 +58,14 @@ std::string slurp(const std::string& p) {
   }
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   return s;
+}
+
+// The whole file ("" when unreadable): lcm-logger's output, for its drop reports.
+std::string slurp_all(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 // Waits up to timeout_us for the child; true when it exited (status in *st).
@@ -104,7 +115,7 @@ LogRecordResult record_lcm_log(const std::string& path, const LogRecordOptions& 
   const std::string logger = find_logger(opt.logger);
   // lcm-logger -i appends ".00" to its base name (".01" if taken): a unique base beside path.
   const std::string base = path + ".part-" + std::to_string(getpid());
-  const std::string written = base + ".00", errfile = base + ".stderr";
+  const std::string written = base + ".00", errfile = base + ".stderr", outfile = base + ".stdout";
   {
     std::FILE* probe = std::fopen(written.c_str(), "wb");
     if (!probe) throw InputError("", "cannot write beside '" + path + "': " + std::strerror(errno));
@@ -115,29 +126,43 @@ LogRecordResult record_lcm_log(const std::string& path, const LogRecordOptions& 
   std::vector<std::string> args = {logger, a_url, "-i", "-c", rx, base};
   // Tied to us: its own process group (Ctrl-C reaches us, and we send it the one SIGINT that
   // closes its log) and SIGINT from the kernel if we die, SIGKILL included (tied_child.hpp).
-  const pid_t pid = spawn_tied_child(args, "", errfile, SIGINT);
+  const pid_t pid = spawn_tied_child(args, outfile, errfile, SIGINT);
   const int64_t t0 = monotonic_us();
   int st = 0;
   bool exited = false;
+  // The kernel's drop counter lives with the socket: sampled while lcm-logger runs (every
+  // 0.2 s, and last just before it is stopped), the largest value kept.
+  int64_t socket_drops = -1, next_sample_us = t0;
+  auto sample = [&] { socket_drops = std::max(socket_drops, udp_socket_drops(pid)); };
   while (!exited) {
     if (opt.stop && *opt.stop) break;
     if (opt.duration_s > 0 && monotonic_us() - t0 >= static_cast<int64_t>(opt.duration_s * 1e6)) break;
     exited = wait_child(pid, 20000, &st);
+    if (!exited && monotonic_us() >= next_sample_us) {
+      sample();
+      next_sample_us = monotonic_us() + 200000;
+    }
   }
   const double seconds = static_cast<double>(monotonic_us() - t0) / 1e6;
   if (exited) {  // lcm-logger gave up on its own: a URL it cannot open, a file it cannot write
     const std::string why = slurp(errfile);
     std::remove(errfile.c_str());
+    std::remove(outfile.c_str());
     std::remove(written.c_str());
     throw InputError("--lcm-url", "lcm-logger stopped after " + std::to_string(seconds).substr(0, 4) + " s" +
                                       (why.empty() ? std::string("") : ": " + why) + " (URL " + url + ")");
   }
+  sample();
   kill(pid, SIGINT);
   if (!wait_child(pid, 3000000, &st)) {
     kill(pid, SIGKILL);
     wait_child(pid, 1000000, &st);
   }
+  LogLoss loss;
+  loss.socket_dropped = socket_drops;
+  count_logger_reports(slurp_all(outfile) + "\n" + slurp_all(errfile), loss);
   std::remove(errfile.c_str());
+  std::remove(outfile.c_str());
   struct stat sb{};
   if (stat(written.c_str(), &sb) != 0) throw InputError("", "lcm-logger wrote no log (expected " + written + ")");
   if (std::rename(written.c_str(), path.c_str()) != 0) {
@@ -146,6 +171,8 @@ LogRecordResult record_lcm_log(const std::string& path, const LogRecordOptions& 
   }
   LogRecordResult r = summarize_lcm_log(path);
   r.seconds = seconds;
+  if (r.events > 0) count_sequences(path, loss);
+  r.loss = loss;
   return r;
 }
 

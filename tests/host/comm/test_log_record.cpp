@@ -15,7 +15,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
+#include "softgrasp/hand_setpoints_t.hpp"
 
 extern char** environ;
 using namespace softgrasp;
@@ -275,6 +277,71 @@ static int chain_in_netns(const std::string& dir, std::vector<std::string> hub_f
   return 0;
 }
 
+// Inside the namespace: `softgrasp log` with the smallest receive buffer LCM can ask for, fed a
+// burst as fast as this process can publish while its lcm-logger is stopped (SIGSTOP: a logger
+// that falls behind, made certain). Setpoints 1 (alone), 2..kBurst+1 (the burst), and kBurst+2
+// (alone, after it resumed): the first and last reach the log, so what was recorded plus what the
+// log reports missing by the counters must be exactly kBurst + 2; and with the logger stopped,
+// every loss is the kernel's, so its drop count must equal the missing count. Returns 0 when
+// every check passed.
+static int burst_in_netns(const std::string& dir) {
+  constexpr int kBurst = 5000;
+  const std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  const std::string log = dir + "/burst.lcmlog";
+  auto bad = [](const std::string& what) {
+    std::fprintf(stderr, "burst: %s\n", what.c_str());
+    return 1;
+  };
+  Child logger;
+  if (!logger.start({SOFTGRASP_BIN, "log", log, "--lcm-url", url + "&recv_buf_size=2048", "--channels", "SOFTGRASP_SETPOINTS"}, "burst-log"))
+    return bad("cannot start softgrasp log");
+  lcm::LCM pub(url);
+  if (!pub.good()) return bad("cannot open " + url);
+  usleep(400000);  // subscribed
+  softgrasp::hand_setpoints_t m{};
+  auto send = [&](int seq) {
+    m.seq = seq;
+    m.utime = comm::monotonic_us();
+    pub.publish(channels::kSetpoints, &m);
+  };
+  send(1);
+  usleep(200000);
+  // softgrasp log's one child is lcm-logger.
+  const std::string kids = slurp("/proc/" + std::to_string(logger.pid) + "/task/" + std::to_string(logger.pid) + "/children");
+  const pid_t lcm_logger = static_cast<pid_t>(std::atol(kids.c_str()));
+  if (lcm_logger <= 0) return bad("no lcm-logger under softgrasp log");
+  kill(lcm_logger, SIGSTOP);
+  const int64_t t0 = comm::monotonic_us();
+  for (int i = 0; i < kBurst; ++i) send(2 + i);
+  const double rate_hz = kBurst / (static_cast<double>(comm::monotonic_us() - t0) / 1e6);
+  usleep(100000);
+  kill(lcm_logger, SIGCONT);
+  usleep(400000);
+  send(kBurst + 2);
+  usleep(500000);  // lcm-logger flushes every 100 ms
+  const int rc = logger.stop(SIGINT);
+  const std::string out = slurp(logger.out), err = slurp(logger.err);
+  std::fprintf(stderr, "burst of %d at %.0f Hz:\n%s%s", kBurst, rate_hz, out.c_str(), err.c_str());
+  const size_t at = out.find("SOFTGRASP_SETPOINTS");
+  if (at == std::string::npos) return bad("no count of SOFTGRASP_SETPOINTS");
+  const long recorded = std::atol(out.c_str() + at + std::strlen("SOFTGRASP_SETPOINTS"));
+  const size_t mk = err.find("SOFTGRASP_SETPOINTS: ");
+  const long missing = mk == std::string::npos ? 0 : std::atol(err.c_str() + mk + std::strlen("SOFTGRASP_SETPOINTS: "));
+  if (recorded + missing != kBurst + 2)
+    return bad("recorded " + std::to_string(recorded) + " + missing " + std::to_string(missing) + " != " + std::to_string(kBurst + 2) + " sent");
+  if (missing == 0) return bad("nothing was lost behind a stopped logger: nothing was tested");
+  if (rc != 1) return bad("softgrasp log exited " + std::to_string(rc) + " after losing messages (1 expected)");
+  if (err.find("LOST") == std::string::npos || err.find("--allow-loss") == std::string::npos) return bad("the loss was not said");
+  const size_t kd = err.find("datagrams dropped by the kernel");
+  if (kd == std::string::npos) return bad("the kernel's drops were not reported");
+  const size_t line = err.rfind('\n', kd);
+  const long kernel = std::atol(err.c_str() + (line == std::string::npos ? 0 : line + 1));
+  if (kernel != missing) return bad("kernel drops " + std::to_string(kernel) + " != " + std::to_string(missing) + " missing by the counters");
+  struct stat sb{};
+  if (stat(log.c_str(), &sb) != 0) return bad("the log was not written");
+  return 0;
+}
+
 static void the_chain_runs_over_udpm_in_a_private_namespace(void** state) {
   (void)state;
   if (geteuid() != 0 || std::system("ip -V >/dev/null 2>&1") != 0) {
@@ -304,6 +371,27 @@ static void the_chain_runs_over_udpm_in_a_private_namespace(void** state) {
       const int st2 = std::system(lossy.c_str());
       rc = WIFEXITED(st2) ? WEXITSTATUS(st2) : 128;
     }
+  }
+  std::system(("ip netns del " + ns + " 2>/dev/null").c_str());
+  assert_int_equal(s, 0);
+  assert_int_equal(rc, 0);
+}
+
+// Issue 17 item 9: a burst beyond what the logger's socket holds is counted and said (exit 1).
+static void a_burst_beyond_the_receive_buffer_is_counted_and_said(void** state) {
+  (void)state;
+  if (geteuid() != 0 || std::system("ip -V >/dev/null 2>&1") != 0) {
+    std::printf("SKIPPED: udpm needs root and iproute2 for a private network namespace (never the real interfaces)\n");
+    skip();
+  }
+  const std::string ns = "sg-lcmb-" + std::to_string(getpid());
+  const int s = std::system(("ip netns add " + ns + " && ip netns exec " + ns + " ip link set lo up && ip netns exec " + ns +
+                             " ip route add 224.0.0.0/4 dev lo").c_str());
+  int rc = -1;
+  if (s == 0) {
+    mkdir((scratch() + "/burst").c_str(), 0777);
+    const int st = std::system(("ip netns exec " + ns + " " + g_self + " --in-netns-burst " + scratch() + "/burst").c_str());
+    rc = WIFEXITED(st) ? WEXITSTATUS(st) : 128;
   }
   std::system(("ip netns del " + ns + " 2>/dev/null").c_str());
   assert_int_equal(s, 0);
@@ -361,8 +449,14 @@ int main(int argc, char** argv) {
     std::system(("rm -rf '" + scratch() + "'").c_str());  // this process's own scratch
     return rc;
   }
+  if (argc >= 3 && std::string(argv[1]) == "--in-netns-burst") {
+    const int rc = burst_in_netns(argv[2]);
+    std::system(("rm -rf '" + scratch() + "'").c_str());
+    return rc;
+  }
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(bad_command_lines_exit_2_naming_what_is_wrong),
+      cmocka_unit_test(a_burst_beyond_the_receive_buffer_is_counted_and_said),
       cmocka_unit_test(the_chain_runs_over_udpm_in_a_private_namespace),
   };
   const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
