@@ -175,6 +175,7 @@ static void control(sg_hand_t *h, unsigned f) {
     sg_pd_hold(&cfg->pd, &fi->sp, &fi->pd, h->hold_mode, fi->fk.p_HT_m, fi->v_HT_mps, fi->fn_N, SG_TICK_S, &fi->pd_out);
   else
     sg_pd_grasp(&cfg->pd, &fi->sp, &fi->pd, fi->fk.p_HT_m, fi->v_HT_mps, fi->fn_N, SG_TICK_S, &fi->pd_out);
+  fi->limited_since_tlm = fi->limited_since_tlm || fi->pd_out.limited;  /* a clamp between two frames is still told */
   sg_jacobian_transpose(&fi->fk, fc->chain.n_joints, fi->pd_out.F_H_N, fi->tau_Nm);
   for (unsigned j = 0; j < SG_JOINTS_PER_FINGER; ++j) {
     const sg_servo_cmd_t c = sg_servo_from_torque(&fc->servo[j], fi->q_rad[j], fi->tau_Nm[j],
@@ -211,13 +212,15 @@ static void telemetry(sg_hand_t *h, uint32_t now_ms) {
   if (h->tlm_period_ms && (uint32_t)(now_ms - h->last_tlm_ms) >= h->tlm_period_ms) {
     h->last_tlm_ms = now_ms;
     for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) {
-      const sg_finger_t *fi = &h->finger[f];
+      sg_finger_t *fi = &h->finger[f];
       sg_msg_tlm_joints_t tj;
       memcpy(tj.q_rad, fi->q_rad, sizeof tj.q_rad);
       tj.flags = (uint8_t)((fi->pd_out.s_contact > 0.5f ? SG_TLM_FLAG_CONTACT : 0u) |
                            (sg_ft_ready(&fi->ft) ? SG_TLM_FLAG_SENSOR_OK : 0u) |
                            (sg_dxl_bus_positions_valid(&fi->bus) ? SG_TLM_FLAG_SERVOS_OK : 0u) |
-                           (fi->pd.locked ? SG_TLM_FLAG_LOCKED : 0u));
+                           (fi->pd.locked ? SG_TLM_FLAG_LOCKED : 0u) |
+                           (fi->limited_since_tlm ? SG_TLM_FLAG_FORCE_LIMITED : 0u));
+      fi->limited_since_tlm = false;
       tj.contact_step = fi->pd_out.s_contact;
       sg_pack_tlm_joints((uint8_t)f, &tj, &fr); send(h, &fr);
       sg_pack_tlm_force((uint8_t)f, fi->f_H_N, fi->fn_N, &fr); send(h, &fr);

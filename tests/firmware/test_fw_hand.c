@@ -382,6 +382,43 @@ static void force_over_limit_releases(void **state) {
   assert_true(now - t0 <= cfg.ft_poll_period_ticks + 2u);
 }
 
+/* TLM_JOINTS frames of finger f with SG_TLM_FLAG_FORCE_LIMITED, from log index `from`. */
+static int limited_frames(int f, int from, int *total) {
+  int n = 0;
+  *total = 0;
+  for (int i = from; i < P.n_log; ++i) {
+    sg_msg_tlm_joints_t tj;
+    if (sg_unpack_tlm_joints(&P.log[i], &tj) == f) {
+      ++*total;
+      n += (tj.flags & SG_TLM_FLAG_FORCE_LIMITED) ? 1 : 0;
+    }
+  }
+  return n;
+}
+
+/* The force-limit clamp is told (SG_TLM_FLAG_FORCE_LIMITED) on the finger where it acts and only
+ * there: finger 0 measures 4.95 N, above r F_lim = 0.9 x 5 N and below the limit (no fault), so
+ * the back-off grows at k_b (4.95 - 4.5) = 22.5 N/s until the allowed push r F_lim - b falls
+ * under what the law asks, well within 0.3 s (b <= 6.75 N by then, beyond r F_lim). */
+static void force_limit_clamp_is_reported_per_finger(void **state) {
+  (void)state;
+  to_grasp();
+  run_with_host(200);
+  int total = 0;
+  const int before = P.n_log;
+  run_with_host(100);
+  assert_int_equal(limited_frames(0, before, &total), 0); /* nothing measured: nothing to limit */
+  assert_true(total >= 4);
+  P.ft[0].sg[0] = 4950; /* Fn = 4.95 N on finger 0 (see force_over_limit_releases) */
+  const int from = P.n_log;
+  run_with_host(300);
+  assert_int_equal(hand.sup.mode, SG_MODE_GRASP);
+  assert_false(hand.sup.faults & SG_FAULT_FORCE_LIMIT);
+  assert_true(limited_frames(0, from, &total) >= 3);
+  assert_int_equal(limited_frames(1, from, &total), 0);
+  assert_int_equal(limited_frames(2, from, &total), 0);
+}
+
 static void stale_host_holds_then_releases(void **state) {
   (void)state;
   to_grasp();
@@ -426,6 +463,7 @@ int main(void) {
       cmocka_unit_test(overrun_is_a_fault),
       cmocka_unit_test(silent_sensor_releases_within_bound),
       cmocka_unit_test(force_over_limit_releases),
+      cmocka_unit_test(force_limit_clamp_is_reported_per_finger),
       cmocka_unit_test(stale_host_holds_then_releases),
       cmocka_unit_test(watchdog_reset_reported_at_boot),
       cmocka_unit_test(servo_timeouts_release),

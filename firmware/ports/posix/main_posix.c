@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "port.h"
+#include "port_bounds.h"
 #include "port_posix.h"
 #include "softgrasp_fw/hand.h"
 
@@ -64,11 +65,11 @@ int main(int argc, char **argv) {
    * is silent after 100 ms (20 ms), a servo times out after 3 ms (1 ms: the AX-12A at 1 Mbps
    * answers in ~0.1 ms, the plant through a pty) and faults after 20 timeouts in a row (5, i.e.
    * ~180 ms here). The setpoint-stale bounds (100 ms, 1 s) stay: the HIL asserts them. */
-  cfg.overrun_ms = 100;
+  cfg.overrun_ms = SG_POSIX_OVERRUN_MS;
   for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) {
-    cfg.finger[f].ft.silent_ms = 100;
-    cfg.finger[f].bus.reply_timeout_ms = 3;
-    cfg.finger[f].bus.fault_count = 20;
+    cfg.finger[f].ft.silent_ms = SG_POSIX_FT_SILENT_MS;
+    cfg.finger[f].bus.reply_timeout_ms = SG_POSIX_SERVO_REPLY_TIMEOUT_MS;
+    cfg.finger[f].bus.fault_count = SG_POSIX_SERVO_FAULT_COUNT;
   }
   struct timespec t0, next;
   clock_gettime(CLOCK_MONOTONIC, &t0);

@@ -11,6 +11,7 @@
  */
 #include <string.h>
 
+#include "port_bounds.h"
 #include "../stm32f4/stm32f4_regs.h"
 #include "port.h"
 #include "softgrasp_fw/hand.h"
@@ -107,7 +108,7 @@ int main(void) {
   cfg.sup.stale_hold_ms = 300;
   cfg.sup.stale_release_ms = 1500;
   for (unsigned f = 0; f < SG_NUM_FINGERS; ++f) {
-    cfg.finger[f].bus.reply_timeout_ms = 20;
+    cfg.finger[f].bus.reply_timeout_ms = SG_QEMU_SERVO_REPLY_TIMEOUT_MS;
     /* At 100 Hz servo updates and 33 Hz force readings the loop cannot damp the closing impact:
      * with the servos at full speed the apple's true peaks were 14-22 N (255-296 kPa against
      * its 290 kPa) for 5.2 N commanded. The servos cap the joint speed themselves instead:
@@ -115,7 +116,7 @@ int main(void) {
      * 260 kPa over the seven scenarios, with the HIL's QEMU force limit of 0.7). */
     cfg.finger[f].bus.moving_speed_units = 200;
     cfg.finger[f].ft.response_timeout_ms = 50;
-    cfg.finger[f].ft.silent_ms = 300;
+    cfg.finger[f].ft.silent_ms = SG_QEMU_FT_SILENT_MS;
     cfg.finger[f].ft.tare_samples = 4;
   }
   sg_slcan_parser_reset(&slcan);

@@ -303,6 +303,7 @@ void Bridge::on_frame(const CanFrame& f) {
       state_.sensor_ok[fi] = (tj.flags & SG_TLM_FLAG_SENSOR_OK) != 0;
       state_.servos_ok[fi] = (tj.flags & SG_TLM_FLAG_SERVOS_OK) != 0;
       state_.locked[fi] = (tj.flags & SG_TLM_FLAG_LOCKED) != 0;
+      state_.force_limited[fi] = (tj.flags & SG_TLM_FLAG_FORCE_LIMITED) != 0;
       state_.contact_step[fi] = tj.contact_step;
       state_.fingers_valid = static_cast<int8_t>(state_.fingers_valid | (1 << fi));
       if (fi == static_cast<int>(SG_NUM_FINGERS) - 1) flush_state();

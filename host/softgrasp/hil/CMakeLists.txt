@@ -6,6 +6,8 @@
 file(GLOB SOFTGRASP_HIL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(softgrasp_hil STATIC ${SOFTGRASP_HIL_SOURCES})
 target_include_directories(softgrasp_hil PUBLIC ${CMAKE_SOURCE_DIR}/host ${CMAKE_SOURCE_DIR}/firmware/core/include)
+# firmware/ports/*/port_bounds.h: the bounds each firmware target is judged by (one source).
+target_include_directories(softgrasp_hil PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(softgrasp_hil PUBLIC softgrasp_comm softgrasp_can softgrasp_plant softgrasp_core)
 
 add_executable(softgrasp-hil ${CMAKE_SOURCE_DIR}/host/apps/softgrasp_hil.cpp)

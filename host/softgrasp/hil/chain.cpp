@@ -28,6 +28,7 @@
 #include "softgrasp/comm/lcm_util.hpp"
 #include "softgrasp/comm/plan_message.hpp"
 #include "softgrasp/comm/plan_runner.hpp"
+#include "softgrasp/hand_state_t.hpp"
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/common/strfmt.hpp"
 #include "softgrasp/fingertip_wrench_t.hpp"
@@ -230,6 +231,7 @@ class Monitor {
     subs_.push_back(lcm_.subscribe(channels::kHandStatus, &Monitor::on_raw, this));
     subs_.push_back(lcm_.subscribe(channels::kWrench, &Monitor::on_raw, this));
     subs_.push_back(lcm_.subscribe(channels::kPlantState, &Monitor::on_raw, this));
+    subs_.push_back(lcm_.subscribe(channels::kHandState, &Monitor::on_raw, this));
   }
   ~Monitor() {
     for (lcm::Subscription* s : subs_) lcm_.unsubscribe(s);
@@ -267,6 +269,13 @@ class Monitor {
           meas[f] = m.normal_force_N[f];
           if (mode == SG_MODE_APPROACH || mode == SG_MODE_GRASP || mode == SG_MODE_HOLD) peak_meas[f] = std::max(peak_meas[f], meas[f]);
         }
+    } else if (ch == channels::kHandState) {
+      hand_state_t m;
+      if (comm::decode_checked(rb->data, rb->data_size, m) != comm::DecodeStatus::kOk) return;
+      uint8_t mask = 0;
+      for (int f = 0; f < k_; ++f)
+        if ((m.fingers_valid & (1 << f)) && m.force_limited[f]) mask = static_cast<uint8_t>(mask | (1u << f));
+      if (armed && mask) limited.emplace_back(t(), mask);
     } else if (ch == channels::kPlantState) {
       plant_state_t m;
       if (comm::decode_checked(rb->data, rb->data_size, m) != comm::DecodeStatus::kOk) return;
@@ -329,6 +338,7 @@ class Monitor {
   long status_count = 0;
   std::vector<StatusEvent> transitions;
   double meas[3] = {0, 0, 0}, peak_meas[3] = {0, 0, 0}, peak_true[3] = {0, 0, 0}, peak_pressure[3] = {0, 0, 0};
+  std::vector<std::pair<double, uint8_t>> limited;  // (t, fingers) of hand_state_t cycles with the force-limit clamp acting
   bool marked = false;                    // the script sent "mark": the plant's peaks are since then
   double load_peak_true[3] = {0, 0, 0};   // the largest true force from the mark on
   double planned[3] = {0, 0, 0}, commanded[3] = {0, 0, 0};
@@ -539,7 +549,8 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
       ro.hold_s = hold_s;
       ro.approach_s = cfg.approach_s;
       ro.force_target = cfg.force_target;
-      ro.hold_mode = cfg.hold_mode;
+      // push_beyond holds with the lock whatever the run's mode: see kPushHoldMode (scenario.hpp).
+      ro.hold_mode = spec.kind == ScenarioKind::kPushBeyond ? kPushHoldMode : cfg.hold_mode;
       ro.fingertip_radius_m = hp.fingertip_radius_m;
       if (cfg.gains.size() == 4) {
         ro.send_gains = true;
@@ -709,6 +720,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
             const plan_contact_t& c0 = hp.plan.contacts[static_cast<size_t>(kPushFinger)];
             const Eigen::Vector3d n0 = hp.placement.R_HO * Eigen::Vector3d(c0.push_dir[0], c0.push_dir[1], c0.push_dir[2]);
             obs.push_N = kPushLimitRatio * obs.limit_fn_N[kPushFinger];
+            obs.push_fn_before_N = mon.meas[kPushFinger];
             Vector6d w = Vector6d::Zero();
             w.head<3>() = -obs.push_N * n0;  // presses the object into finger 0
             // Ramped (a step into a stiff contact would double the force by its own dynamics:
@@ -801,6 +813,8 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
       obs.final_mode = mon.mode;
       for (int f = 0; f < 3; ++f) {
         obs.peak_fn_meas_N[f] = mon.peak_meas[f];
+        for (const auto& [t_s, mask] : mon.limited)
+          if ((mask & (1u << f)) && obs.fault_t_s >= 0 && t_s >= obs.fault_t_s) obs.force_limited_fingers |= 1u << f;
         obs.peak_fn_true_N[f] = mon.peak_true[f];
         obs.load_peak_fn_true_N[f] = mon.load_peak_true[f];
         obs.peak_pressure_Pa[f] = mon.peak_pressure[f];
@@ -877,6 +891,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
   res.files.push_back(res.dir + "/can.log");
   JudgeOptions jo = cfg.judge;
   if (target && !target->timing_is_real()) jo.timing_asserts = jo.control_asserts = false;
+  if (target) {
+    jo.ft_silent_s = target->ft_silent_s();
+    jo.servo_reply_timeout_s = target->servo_reply_timeout_s();
+  }
   res.verdict = judge(spec, obs, jo);
   if (!res.error.empty()) {
     res.verdict.passed = false;

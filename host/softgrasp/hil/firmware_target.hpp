@@ -36,6 +36,11 @@ class FirmwareTarget {
   /// longer when the link carries fewer frames (QEMU's USART-carried CAN, ~1000 frames/s at
   /// best); the bridge's refresh and the runner's publish rate follow it.
   virtual double setpoint_period_s() const { return 0.01; }
+  /// The port's bounds the fault scenarios are judged by (firmware/ports/*/port_bounds.h): a
+  /// sensor is silent after ft_silent_s without a sample; a servo's reply is late after
+  /// servo_reply_timeout_s.
+  virtual double ft_silent_s() const = 0;
+  virtual double servo_reply_timeout_s() const = 0;
 };
 
 /// build/bin/softgrasp_fw_posix --can DIR/fw.sock HUB --ptys (helper "hil").

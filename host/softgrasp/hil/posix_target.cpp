@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "firmware/ports/posix/port_bounds.h"
 #include "softgrasp/hil/firmware_target.hpp"
 #include "softgrasp/hil/process.hpp"
 
@@ -44,6 +45,8 @@ class PosixTarget : public FirmwareTarget {
   void stop() override { proc_.stop(SIGTERM, 2.0); }
   std::string name() const override { return "posix"; }
   bool timing_is_real() const override { return true; }
+  double ft_silent_s() const override { return SG_POSIX_FT_SILENT_MS / 1000.0; }
+  double servo_reply_timeout_s() const override { return SG_POSIX_SERVO_REPLY_TIMEOUT_MS / 1000.0; }
 
  private:
   std::string bin_;

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "softgrasp/hil/can_serial_relay.hpp"
+#include "firmware/ports/qemu/port_bounds.h"
 #include "softgrasp/hil/firmware_target.hpp"
 #include "softgrasp/hil/process.hpp"
 
@@ -61,6 +62,8 @@ class QemuTarget final : public FirmwareTarget {
   void stop() override;
   std::string name() const override { return "qemu"; }
   bool timing_is_real() const override { return false; }
+  double ft_silent_s() const override { return SG_QEMU_FT_SILENT_MS / 1000.0; }
+  double servo_reply_timeout_s() const override { return SG_QEMU_SERVO_REPLY_TIMEOUT_MS / 1000.0; }
   /// 25 Hz: COMMAND and six setpoint frames per period fit the USART link's ~20 KiB/s with
   /// the F/T answers (port_qemu.c widens the stale bounds to match).
   double setpoint_period_s() const override { return 0.04; }

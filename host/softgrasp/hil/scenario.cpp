@@ -55,7 +55,18 @@ void fault_in_log(const Observation& o, uint32_t bits, Checks& c) {
 // Faults that explain a RELEASE of the given kind, and none else of the RELEASE class.
 bool only_release_faults(uint32_t seen, uint32_t allowed) { return ((seen & SG_FAULTS_RELEASE) & ~allowed) == 0; }
 
-void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
+// How soon the release must follow the injection [s]: [lo, hi].
+void release_bound(uint32_t bit, const JudgeOptions& opt, double& lo, double& hi) {
+  if (bit == SG_FAULT_FT_SILENT) {
+    lo = opt.ft_silent_s - 0.010;
+    hi = opt.ft_silent_s + opt.release_slack_s;
+  } else {
+    lo = 0;
+    hi = SG_JOINTS_PER_FINGER * opt.servo_reply_timeout_s + opt.release_slack_s;
+  }
+}
+
+void released_for(const Observation& o, uint32_t bit, int finger, const JudgeOptions& opt, Checks& c) {
   c.add("the fault was injected in HOLD", o.fault_t_s >= 0, o.fault_t_s >= 0 ? strfmt("at %.3f s", o.fault_t_s) : "never (the hand did not reach HOLD)");
   const StatusEvent* r = nullptr;
   for (const StatusEvent& e : o.transitions)
@@ -69,6 +80,16 @@ void released_for(const Observation& o, uint32_t bit, int finger, Checks& c) {
   if (r && finger >= 0)
     c.add("the fault names finger " + std::to_string(finger), (r->fault_fingers >> finger) & 1, "fault fingers " + std::to_string(r->fault_fingers));
   if (r) c.add("after the fault was injected", o.fault_t_s >= 0 && r->t_s >= o.fault_t_s, strfmt("injected %.3f s, released %.3f s", o.fault_t_s, r->t_s));
+  if (r && o.fault_t_s >= 0) {
+    double lo = 0, hi = 0;
+    release_bound(bit, opt, lo, hi);
+    const double after_s = r->t_s - o.fault_t_s;
+    const std::string detail = strfmt("%.1f ms after the injection", 1e3 * after_s) + strfmt(", bound %.0f", 1e3 * lo) + strfmt("..%.0f ms", 1e3 * hi);
+    if (opt.timing_asserts)
+      c.add("released as soon as the firmware's bound says", after_s >= lo && after_s <= hi, detail);
+    else
+      c.add("released " + detail + " (reported, not asserted: the emulator's clock)", true);
+  }
   c.add("no other RELEASE-class fault", only_release_faults(o.faults_seen, bit), "faults seen " + comm::fault_names(o.faults_seen));
   if (r) c.add("then IDLE after the release", first_into(o, SG_MODE_IDLE, r->t_s) != nullptr);
   fault_in_log(o, bit, c);
@@ -114,8 +135,9 @@ const std::vector<ScenarioSpec>& all_scenarios() {
        "HOLD 100 ms after the last COMMAND, RELEASE 1 s after it, then IDLE"},
       {"servo_overload", ScenarioKind::kServoOverload, "servo ID 5 (finger 1) reports overload during the hold",
        "RELEASE with SERVO_ERROR for finger 1, then IDLE"},
-      {"push_beyond", ScenarioKind::kPushBeyond, "a push into finger 0 of 0.35 x its force limit (ramped 0.15 s, held 0.3 s), beyond the load set",
-       "no contact over the damage limit; force limiting acts (FORCE_LIMIT or the force held near the limit)"},
+      {"push_beyond", ScenarioKind::kPushBeyond,
+       "a push into finger 0 of 0.9 x its force limit (ramped 0.15 s, held 0.3 s; HOLD locked), with the grasp force beyond the limit",
+       "force limiting acts (FORCE_LIMIT, or the clamp reported and the force held within 1.25 x the limit); no contact over the damage limit"},
   };
   return s;
 }
@@ -221,11 +243,11 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       break;
     }
     case ScenarioKind::kFtSilent:
-      released_for(o, SG_FAULT_FT_SILENT, kFtSilentFinger, c);
+      released_for(o, SG_FAULT_FT_SILENT, kFtSilentFinger, opt, c);
       v.outcome = release ? "released for " + comm::fault_names(release->faults) : "never released";
       break;
     case ScenarioKind::kServoOverload:
-      released_for(o, SG_FAULT_SERVO_ERROR, kOverloadFinger, c);
+      released_for(o, SG_FAULT_SERVO_ERROR, kOverloadFinger, opt, c);
       v.outcome = release ? "released for " + comm::fault_names(release->faults) : "never released";
       break;
     case ScenarioKind::kCanDrop: {
@@ -239,7 +261,29 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       const bool silent_release = r && (r->faults & SG_FAULT_FT_SILENT) && only_release_faults(o.faults_seen, SG_FAULT_FT_SILENT);
       if (silent_release) fault_in_log(o, SG_FAULT_FT_SILENT, c);
       c.add("held without fault, or RELEASE for FT_SILENT only", clean_hold || silent_release,
-            clean_hold ? "held through the load set" : "faults seen " + comm::fault_names(o.faults_seen) + (r ? strfmt(", released at %.3f s", r->t_s) : ", no fault release"));
+            clean_hold ? "no fault through the load set" : "faults seen " + comm::fault_names(o.faults_seen) + (r ? strfmt(", released at %.3f s", r->t_s) : ", no fault release"));
+      if (clean_hold) {
+        // "Held" is what the object did, not only the absence of a fault: every load of the set
+        // held, each within the hold bounds of where the load found it (LoadStep::held, the
+        // criterion of nominal and of softgrasp sim --hold). The run's largest displacement from
+        // the mark, which includes the settling as the loads come and go, is reported.
+        int held = 0;
+        double worst_m = 0, worst_rad = 0;
+        for (const LoadStep& l : o.loads) {
+          held += l.held ? 1 : 0;
+          worst_m = std::max(worst_m, l.displacement_m);
+          worst_rad = std::max(worst_rad, l.rotation_rad);
+        }
+        const std::string text = std::to_string(held) + " of " + std::to_string(o.loads.size()) +
+                                 strfmt(" held, worst load %.2f mm", worst_m * 1e3) + strfmt(" / %.3f rad", worst_rad) +
+                                 strfmt(" (bounds %.1f mm, ", opt.held_displacement_m * 1e3) + strfmt("%.3f rad)", opt.held_rotation_rad) +
+                                 strfmt("; over the run %.2f mm", o.max_displacement_m * 1e3);
+        const bool all = !o.loads.empty() && held == static_cast<int>(o.loads.size());
+        if (opt.control_asserts)
+          c.add("the object did not move: every load held within the hold bounds", all, text);
+        else
+          c.add("the object's motion (reported, not asserted: the emulator's loop rates): " + text, true);
+      }
       c.add("no force-limit or servo fault", (o.faults_seen & (SG_FAULT_FORCE_LIMIT | SG_FAULT_SERVO_ERROR | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM)) == 0,
             comm::fault_names(o.faults_seen));
       const double n = static_cast<double>(o.hub_received);
@@ -300,16 +344,28 @@ Verdict judge(const ScenarioSpec& spec, const Observation& o, const JudgeOptions
       sg_hand_config_t hc;
       sg_hand_default_config(&hc);
       const bool bounded = o.peak_fn_meas_N[f] <= hc.sup.force_hard_ratio * o.limit_fn_N[f];
-      c.add("the push exceeded the planned load set", o.push_N > 0, strfmt("%.2f N", o.push_N));
-      c.add("force limiting acts: FORCE_LIMIT, or the measured force kept within 1.25 x the limit", tripped || bounded,
-            (tripped ? std::string("FORCE_LIMIT raised; ") : std::string("")) +
-                strfmt("finger 0 measured peak %.2f N, limit %.2f N", o.peak_fn_meas_N[f], o.limit_fn_N[f]));
+      const bool clamped = (o.force_limited_fingers & (1u << f)) != 0;
+      // Where the back-off starts: reported, not asserted. The clamp acts on the commanded push
+      // (r F_lim - b), so a clamped finger's measured force hovers at this threshold, a few
+      // hundredths of a newton either side (13.01 N against 12.98 N measured).
+      const double threshold_N = hc.pd.limit_soft_ratio * o.limit_fn_N[f];
+      // What finger 0 would bear if it did not yield: the force it had plus the push.
+      const double demanded_N = o.push_fn_before_N + o.push_N;
+      c.add("the push demanded more than finger 0's limit", o.push_N > 0 && demanded_N > o.limit_fn_N[f],
+            strfmt("%.2f N before + ", o.push_fn_before_N) + strfmt("%.2f N push", o.push_N) + strfmt(" = %.2f N", demanded_N) +
+                strfmt(", limit %.2f N", o.limit_fn_N[f]));
+      c.add("force limiting acted: FORCE_LIMIT, or the clamp reported and the measured force within 1.25 x the limit",
+            tripped || (clamped && bounded),
+            (tripped ? std::string("FORCE_LIMIT raised; ") : std::string("")) + (clamped ? "finger 0's clamp reported; " : "no clamp reported; ") +
+                strfmt("measured peak %.2f N ", o.peak_fn_meas_N[f]) + strfmt("(the back-off threshold r x the limit %.2f N, ", threshold_N) +
+                strfmt("1.25 x the limit %.2f N)", hc.sup.force_hard_ratio * o.limit_fn_N[f]));
       // Other faults (a servo or sensor the plant answered late while the object was knocked
       // about) end in RELEASE too, which is safe: said in the outcome, not asserted.
       const uint32_t other = o.faults_seen & SG_FAULTS_RELEASE & ~SG_FAULT_FORCE_LIMIT;
       bool dropped = false;
       for (const LoadStep& l : o.loads) dropped = dropped || l.dropped;
-      v.outcome = std::string(tripped ? "FORCE_LIMIT, released" : "force held within the limit") + (dropped ? ", object dropped" : "") +
+      v.outcome = std::string(tripped ? "FORCE_LIMIT, released" : clamped ? "force limited by the clamp" : "force never limited") +
+                  (dropped ? ", object dropped" : "") +
                   (other ? ", also " + comm::fault_names(other) : "");
       break;
     }

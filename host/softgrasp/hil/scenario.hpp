@@ -35,16 +35,21 @@
 //                   on the hub's candump log (timing windows asserted only on a real-time target).
 //   servo_overload  the servo with Dynamixel ID 5 (finger 1, joint 2) reports the overload bit
 //                   during the hold: RELEASE (reason fault) with SERVO_ERROR for finger 1.
-//   push_beyond     a push into finger 0 of 0.35 x its force limit (the hand's limit is 0.8 x the
-//                   plan's damage force: ~5 N for the apple, 1.7 times the largest load of its
-//                   set), ramped in 0.15 s, held 0.3 s, taken away when the hand lets go (a push of
-//                   the full limit drove the contact, with the grasp force on top, through the
-//                   limit and, once the fingers opened, into finger 0 at 34 N); the object may
-//                   slip or drop; no contact's true peak pressure
-//                   above the damage limit; the firmware's force limiting acts: either
-//                   FORCE_LIMIT and RELEASE, or finger 0's measured normal force held at or
-//                   below 1.25 x its limit (the soft limit loop of pd_control.h yielding). Other
-//                   faults (each a RELEASE, safe as well) are named in the outcome.
+//   push_beyond     a push into finger 0 of 0.9 x its force limit (the hand's limit is 0.8 x the
+//                   plan's damage force, 14.4 N for the apple: a 13 N push), ramped in 0.15 s,
+//                   held 0.3 s, taken away when the hand lets go. With the force it had on top
+//                   (6.5 N measured) finger 0 would have to bear 1.35 x its limit: the limit holds
+//                   only if the firmware limits. The hand holds with the HOLD lock (SG_HOLD_LOCK:
+//                   the fingertip a stiff spring along n), so that the push meets the finger:
+//                   under the force-loop hold the loop itself yields to a push, keeping the force
+//                   at its setpoint, and the limiter has nothing to do (measured: pushes of 0.35 -
+//                   0.75 x the limit never took the measured force to r x the limit). Asserted:
+//                   the push demanded more than the limit (finger 0's force before it + the
+//                   push); the limiter acted: FORCE_LIMIT and RELEASE, or finger 0's clamp
+//                   reported (hand_state_t.force_limited) with its measured force held at or below
+//                   1.25 x the limit; no contact's true peak pressure above the damage limit. The
+//                   object may slip or drop (the finger yields). Other faults (each a RELEASE,
+//                   safe as well) are named in the outcome.
 // In every scenario: no contact's true peak pressure above the damage limit, the hand ends in
 // IDLE, every load_test_event_t published is in the LCM log, and so is every transition the
 // verdict relies on (hand_status_t).
@@ -81,7 +86,8 @@ inline constexpr int kOverloadFinger = 1;
 inline constexpr double kCanDropP = 0.10;
 inline constexpr double kBridgeDownS = 0.6;
 inline constexpr int kPushFinger = 0;
-inline constexpr double kPushLimitRatio = 0.35;  // of finger 0's force limit (itself 0.8 x the damage force)
+inline constexpr double kPushLimitRatio = 0.9;  // of finger 0's force limit (itself 0.8 x the damage force)
+inline constexpr int kPushHoldMode = 1;          // SG_HOLD_LOCK (hand_protocol.h), whatever the run's hold mode
 inline constexpr double kPushRampS = 0.15;
 inline constexpr double kPushS = 0.3;
 
@@ -164,6 +170,8 @@ struct Observation {
   uint64_t hub_received = 0, hub_dropped = 0;
   // push_beyond
   double push_N = 0;
+  uint32_t force_limited_fingers = 0;  // bit f: hand_state_t said finger f's force-limit clamp acted, from fault_t_s on
+  double push_fn_before_N = 0;         // finger 0's measured normal force when the push began
   // the LCM log
   int events_published = 0, events_logged = 0;
   int transitions_logged = 0;     // hand_status_t transitions found in the log
@@ -192,6 +200,14 @@ struct JudgeOptions {
   // contact's true peak under the loads (load_peak_fn_true_N) within this fraction of the plan's
   // predicted peak (issue 15: the compliant response of the hand model is the hand's).
   double peak_tol = 0.25;
+  // The target's bounds (FirmwareTarget: firmware/ports/*/port_bounds.h), for how soon a fault
+  // must release: FT_SILENT once no sample came for ft_silent_s (within [ft_silent_s - 10 ms,
+  // ft_silent_s + release_slack_s] of the injection: the last sample up to a 4 ms poll period
+  // before it, a tick, the frames' way back), SERVO_ERROR at the servo's next status packet
+  // (within one read cycle of the finger's three servos, 3 x servo_reply_timeout_s, + slack).
+  // The defaults are the POSIX port's.
+  double ft_silent_s = 0.1, servo_reply_timeout_s = 0.003;
+  double release_slack_s = 0.03;  // a desktop scheduler and the way back over CAN, bridge and LCM
 };
 
 struct Check {

@@ -201,8 +201,11 @@ static void ft_silent_and_servo_overload_want_a_release_for_their_fault(void** s
     Observation o = clean();
     o.run_exit = 1;
     o.fault_t_s = 3.0;
-    add(o, 3.03, SG_MODE_HOLD, SG_MODE_RELEASE, SG_REASON_FAULT, bit, 1 << 1);
-    add(o, 3.53, SG_MODE_RELEASE, SG_MODE_IDLE, SG_REASON_RELEASE_DONE, bit, 1 << 1);
+    // The POSIX port's bounds (JudgeOptions' defaults): a silent sensor releases 100 ms on
+    // (90..130 ms), a servo error at its next status (0..3 x 3 ms + 30 ms = 39 ms).
+    const double released = ft ? 3.105 : 3.004;
+    add(o, released, SG_MODE_HOLD, SG_MODE_RELEASE, SG_REASON_FAULT, bit, 1 << 1);
+    add(o, released + 0.5, SG_MODE_RELEASE, SG_MODE_IDLE, SG_REASON_RELEASE_DONE, bit, 1 << 1);
     o.transitions_logged = static_cast<int>(o.transitions.size());
     o.log_faults = bit;
     Verdict v = judge(s, o, opts());
@@ -224,8 +227,19 @@ static void ft_silent_and_servo_overload_want_a_release_for_their_fault(void** s
     a.fault_t_s = -1;
     assert_false(check_ok(judge(s, a, opts()), "injected in HOLD"));
     a = o;  // released before the fault was injected
-    a.fault_t_s = 3.1;
+    a.fault_t_s = 3.2;
     assert_false(check_ok(judge(s, a, opts()), "after the fault was injected"));
+    a = o;  // released, but later than the firmware's bound: 140 ms / 45 ms after
+    a.transitions[3].t_s = ft ? 3.140 : 3.045;
+    assert_false(check_ok(judge(s, a, opts()), "as soon as the firmware's bound"));
+    JudgeOptions emu = opts();  // under the emulator the same delay is reported, not failed
+    emu.timing_asserts = false;
+    assert_true(check_ok(judge(s, a, emu), "reported, not asserted"));
+    if (ft) {  // sooner than a sensor can be silent: something else released it
+      a = o;
+      a.transitions[3].t_s = 3.05;
+      assert_false(check_ok(judge(s, a, opts()), "as soon as the firmware's bound"));
+    }
   }
 }
 
@@ -302,6 +316,18 @@ static void can_drop_accepts_a_clean_hold_or_a_silence_release(void** state) {
   Observation a = o;
   a.hub_dropped = 800;  // 8 %: not the 10 % asked for
   assert_false(check_ok(judge(s, a, opts()), "dropped 10 %"));
+  // No fault, but one load moved the object 5 mm from where it found it (beyond the 2 mm of a
+  // hold: the chain marks it not held): not "held through the loss".
+  a = o;
+  a.loads.back().displacement_m = 5e-3;
+  a.loads.back().held = false;
+  assert_false(check_ok(judge(s, a, opts()), "did not move"));
+  assert_false(judge(s, a, opts()).passed);
+  // The settling over the whole run (2.4 mm measured, loads and all) is not a load's motion: the
+  // same criterion as nominal's "every load of the set held".
+  a = o;
+  a.max_displacement_m = 2.4e-3;
+  assert_true(check_ok(judge(s, a, opts()), "did not move"));
   // A release for a silent sensor is the other safe outcome.
   Observation b = clean();
   b.hub_received = 10000;
@@ -395,20 +421,38 @@ static void lost_transition_frames_are_inferred_from_periodic_status(void** stat
   assert_int_equal(tr[3].reason, SG_REASON_REJECT_INVALID);
 }
 
+// The limits of the fixture: 18 N; r = 0.9 (back-off from 16.2 N), 1.25 x = 22.5 N. A push of
+// 0.9 x 18 = 16.2 N on a finger at 2.6 N demands 18.8 N > 18 N.
 static void push_beyond_wants_force_limiting(void** state) {
   (void)state;
   const ScenarioSpec& s = *find_scenario("push_beyond");
   Observation o = clean();
-  o.push_N = 22.5;
-  o.peak_fn_meas_N[0] = 17.0;  // held at the limit (18 N) by the soft limit loop
+  o.push_N = 16.2;
+  o.push_fn_before_N = 2.6;
+  o.peak_fn_meas_N[0] = 17.0;         // beyond the back-off threshold, held by the clamp
+  o.force_limited_fingers = 1u << 0;  // and the hand said so
   finish(o, 5.0);
   Verdict v = judge(s, o, opts());
   for (const Check& c : v.checks) SG_ASSERT_TRUE_MSG(c.ok, "%s: %s", c.what.c_str(), c.detail.c_str());
+  assert_true(v.outcome.find("clamp") != std::string::npos);
+  // A disabled limiter: the same forces, no clamp reported, no FORCE_LIMIT - fails.
   Observation a = o;
-  a.peak_fn_meas_N[0] = 23.0;  // above 1.25 x 18 = 22.5 N and no FORCE_LIMIT: the firmware did not act
-  assert_false(check_ok(judge(s, a, opts()), "force limiting acts"));
-  a.faults_seen |= SG_FAULT_FORCE_LIMIT;  // it did act
-  assert_true(check_ok(judge(s, a, opts()), "force limiting acts"));
+  a.force_limited_fingers = 0;
+  assert_false(check_ok(judge(s, a, opts()), "force limiting acted"));
+  assert_false(judge(s, a, opts()).passed);
+  a.faults_seen |= SG_FAULT_FORCE_LIMIT;  // the supervisor's limit acted instead
+  assert_true(check_ok(judge(s, a, opts()), "force limiting acted"));
+  // The clamp reported, but the force went above 1.25 x 18 = 22.5 N without FORCE_LIMIT.
+  a = o;
+  a.peak_fn_meas_N[0] = 23.0;
+  assert_false(check_ok(judge(s, a, opts()), "force limiting acted"));
+  // A push the finger bears within its limit tests nothing: 2.6 + 10 = 12.6 N < 18 N.
+  a = o;
+  a.push_N = 10.0;
+  a.peak_fn_meas_N[0] = 12.0;
+  a.force_limited_fingers = 0;
+  assert_false(check_ok(judge(s, a, opts()), "the push demanded more"));
+  assert_false(judge(s, a, opts()).passed);
   a = o;
   a.peak_pressure_Pa[0] = 3.0e5;
   assert_false(judge(s, a, opts()).passed);

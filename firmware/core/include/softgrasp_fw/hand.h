@@ -73,6 +73,7 @@ typedef struct sg_finger {
   bool have_prev;
   float f_H_N[3], t_H_Nm[3], fn_N;
   sg_pd_out_t pd_out;
+  bool limited_since_tlm;         /**< pd_out.limited on a tick since the last TLM_JOINTS */
   float tau_Nm[SG_JOINTS_PER_FINGER];
   uint16_t goal[SG_JOINTS_PER_FINGER], limit[SG_JOINTS_PER_FINGER];
 } sg_finger_t;

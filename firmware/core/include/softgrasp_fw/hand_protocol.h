@@ -377,11 +377,13 @@ static inline void sg_pack_hand_hb(uint8_t counter, uint8_t mode, uint16_t fault
 }
 
 /** TLM_JOINTS(f): q[3] int16 1e-4 rad, [6] flags (bit0 in contact, bit1 sensor ok, bit2 servos
- *  ok, bit3 HOLD lock engaged (SG_HOLD_LOCK)), [7] contact step s of A.19 x 255. */
+ *  ok, bit3 HOLD lock engaged (SG_HOLD_LOCK), bit4 the force-limit clamp of pd_control.h acted
+ *  on a tick since the previous TLM_JOINTS of this finger), [7] contact step s of A.19 x 255. */
 #define SG_TLM_FLAG_CONTACT 0x01u
 #define SG_TLM_FLAG_SENSOR_OK 0x02u
 #define SG_TLM_FLAG_SERVOS_OK 0x04u
 #define SG_TLM_FLAG_LOCKED 0x08u
+#define SG_TLM_FLAG_FORCE_LIMITED 0x10u
 typedef struct sg_msg_tlm_joints {
   float q_rad[3];
   uint8_t flags;
