@@ -37,14 +37,16 @@ build: deps $(BUILD)/CMakeCache.txt
 firmware: deps
 	@$(MAKE) --no-print-directory -f firmware/firmware.mk SRC=. OUT=$(BUILD)/firmware
 
-# libFuzzer (clang) runs of every firmware parser, FUZZ_SECONDS each (default 60), then the CLI
-# fuzz harness (tools/cli_fuzz.py) for CLI_FUZZ_SECONDS (default 600); defect inputs are kept in
-# $(BUILD)/fuzz/cli-defects. `make test` runs both briefly (test_fw_fuzz_smoke, test_cli_fuzz_smoke).
+# libFuzzer (clang) runs of every firmware fuzz target (the parsers, the hand on the host bus, the
+# hand with answering devices through the control law), FUZZ_SECONDS each (default 60), from the
+# structured seeds of firmware/fuzz/fuzz_seeds.h; the core's line coverage by what they found; then
+# the CLI fuzz harness (tools/cli_fuzz.py) for CLI_FUZZ_SECONDS (default 600); defect inputs are kept
+# in $(BUILD)/fuzz/cli-defects. `make test` runs both briefly (test_fw_fuzz_smoke, test_cli_fuzz_smoke).
 FUZZ_SECONDS ?= 60
 CLI_FUZZ_SECONDS ?= 600
 CLI_FUZZ_SEED ?= 1
 fuzz: build
-	@$(MAKE) --no-print-directory -f firmware/fuzz/fuzz.mk SRC=. OUT=$(BUILD)/fuzz SECONDS=$(FUZZ_SECONDS)
+	@$(MAKE) --no-print-directory -f firmware/fuzz/fuzz.mk SRC=. OUT=$(BUILD)/fuzz SECONDS=$(FUZZ_SECONDS) run coverage
 	/usr/bin/python3 tools/cli_fuzz.py --bin $(SOFTGRASP) --seconds $(CLI_FUZZ_SECONDS) --seed $(CLI_FUZZ_SEED) --keep $(BUILD)/fuzz/cli-defects
 
 # (firmware after build, not beside it: under -j both would write $(BUILD)/firmware at once)

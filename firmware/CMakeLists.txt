@@ -34,8 +34,9 @@ endif()
 # Fuzz smoke: every parser target driven by a deterministic mutator for a bounded number of
 # inputs, the core compiled again with ASan + UBSan; a CMocka suite so run_suites.sh counts it.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_smoke.c)
-add_executable(test_fw_fuzz_smoke fuzz/fuzz_smoke.c fuzz/fuzz_targets.c ${SG_FW_CORE_SOURCES})
-target_include_directories(test_fw_fuzz_smoke PRIVATE core/include ports fuzz)
+add_executable(test_fw_fuzz_smoke fuzz/fuzz_smoke.c fuzz/fuzz_targets.c fuzz/fuzz_control.c fuzz/fuzz_seeds.c ${SG_FW_CORE_SOURCES})
+# fw_sim.h (tests/firmware): the simulated devices the control target answers the hand with
+target_include_directories(test_fw_fuzz_smoke PRIVATE core/include ports fuzz ${CMAKE_SOURCE_DIR}/tests/firmware)
 target_compile_definitions(test_fw_fuzz_smoke PRIVATE SG_PORT=SG_PORT_POSIX)
 target_compile_options(test_fw_fuzz_smoke PRIVATE ${SG_FW_WARNINGS} -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 target_link_options(test_fw_fuzz_smoke PRIVATE -fsanitize=address,undefined)

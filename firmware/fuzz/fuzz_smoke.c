@@ -1,7 +1,7 @@
 /* fuzz_smoke.c - runs every fuzz target (fuzz_targets.h) for a bounded number of inputs inside
- * `make test`: random byte strings and mutations (flip, insert, delete, splice) of structured
- * seeds that reach deep states (a sensor start-up, servo replies, SLCAN lines, a host grasp
- * sequence). Deterministic (fixed PRNG seed), built with ASan + UBSan; a crash or an invariant
+ * `make test`: random byte strings and mutations (flip, insert, delete, splice) of the
+ * structured seeds of fuzz_seeds.h (a sensor start-up, servo replies, SLCAN lines, a host grasp
+ * sequence, grasps against answering devices through the control law). Deterministic (fixed PRNG seed), built with ASan + UBSan; a crash or an invariant
  * abort() fails the suite. SG_FUZZ_SMOKE_ITERS overrides the per-target count (default 20000).
  * `make fuzz` runs the same targets under libFuzzer for longer. */
 #include <setjmp.h>
@@ -14,10 +14,8 @@
 
 #include <cmocka.h>
 
+#include "fuzz_seeds.h"
 #include "fuzz_targets.h"
-#include "softgrasp_fw/dynamixel.h"
-#include "softgrasp_fw/hand_protocol.h"
-#include "softgrasp_fw/slcan.h"
 
 static uint64_t rng = 0x9E3779B97F4A7C15ull;
 static uint32_t rnd(void) {
@@ -25,7 +23,7 @@ static uint32_t rnd(void) {
   return (uint32_t)(rng >> 16);
 }
 
-#define MAX_IN 1024
+#define MAX_IN SG_FUZZ_SEED_MAX
 typedef int (*target_t)(const uint8_t *, size_t);
 
 static size_t mutate(uint8_t *b, size_t n, const uint8_t *seed, size_t seed_n) {
@@ -41,9 +39,10 @@ static size_t mutate(uint8_t *b, size_t n, const uint8_t *seed, size_t seed_n) {
   return n;
 }
 
-static void run(target_t t, const uint8_t *seed, size_t seed_n) {
+/* iters / divisor inputs: random byte strings and mutations of the seed */
+static void run(target_t t, const uint8_t *seed, size_t seed_n, long divisor) {
   const char *env = getenv("SG_FUZZ_SMOKE_ITERS");
-  const long iters = env ? atol(env) : 20000;
+  const long iters = (env ? atol(env) : 20000) / divisor;
   static uint8_t buf[MAX_IN];
   size_t n = 0;
   t(NULL, 0);
@@ -55,65 +54,63 @@ static void run(target_t t, const uint8_t *seed, size_t seed_n) {
   }
 }
 
-/* frame record: [ctl][dlc][8 data] */
-static size_t rec(uint8_t *b, uint8_t ctl, const sg_can_frame_t *f) {
-  b[0] = ctl; b[1] = f->dlc;
-  memcpy(b + 2, f->data, 8);
-  return 10;
-}
-
 static void ft_sensor(void **state) {
   (void)state;
-  uint8_t seed[MAX_IN];
-  size_t n = 0;
-  sg_can_frame_t f = {.dlc = 8};
-  for (int axis = 0; axis < 6; ++axis)
-    for (int k = 0; k < 3; ++k) { memset(f.data, 0, 8); f.data[0] = 0x3F; f.data[1] = 0x80; n += rec(seed + n, (uint8_t)(0x40 | (2 + k)), &f); }
-  f.dlc = 8; memset(f.data, 0, 8); f.data[3] = 100; f.data[7] = 10; n += rec(seed + n, 0x47, &f);
-  f.dlc = 2; f.data[0] = 2; f.data[1] = 3; n += rec(seed + n, 0x48, &f);
-  for (int s = 0; s < 8; ++s) {
-    f.dlc = 8; memset(f.data, (uint8_t)s, 8); f.data[0] = (s == 5) ? 0x40 : 0; n += rec(seed + n, 0x40, &f);
-    f.dlc = 6; n += rec(seed + n, 0x01, &f);
-  }
-  run(sg_fuzz_ft_sensor, seed, n);
+  uint8_t seed[SG_FUZZ_SEED_MAX];
+  run(sg_fuzz_ft_sensor, seed, sg_seed_ft_sensor(seed, sizeof seed), 1);
 }
 
 static void dynamixel(void **state) {
   (void)state;
-  uint8_t seed[MAX_IN];
-  size_t n = 0;
-  const uint8_t pos[6] = {0x00, 0x02, 0, 0, 0x10, 0x04};
-  for (int k = 0; k < 12; ++k) {
-    n += sg_dxl_build(seed + n, sizeof seed - n, (uint8_t)(1 + k % 3), (uint8_t)(k % 5 == 0 ? SG_DXL_ERR_OVERLOAD : 0),
-                      pos, (k < 6) ? 0 : 6);
-  }
-  run(sg_fuzz_dynamixel, seed, n);
+  uint8_t seed[SG_FUZZ_SEED_MAX];
+  run(sg_fuzz_dynamixel, seed, sg_seed_dynamixel(seed, sizeof seed), 1);
 }
 
 static void slcan(void **state) {
   (void)state;
-  const char *seed = "t1008020701000000000000\rt0128000000000000000\rt0216010203040506\rT12345678100\rt7FF0\r";
-  run(sg_fuzz_slcan, (const uint8_t *)seed, strlen(seed));
+  uint8_t seed[SG_FUZZ_SEED_MAX];
+  run(sg_fuzz_slcan, seed, sg_seed_slcan(seed, sizeof seed), 1);
 }
 
 static void host(void **state) {
   (void)state;
-  uint8_t seed[MAX_IN];
-  size_t n = 0;
-  sg_can_frame_t f;
-  for (int step = 0; step < 4; ++step) {
-    for (uint8_t k = 0; k < 3; ++k) {
-      const sg_msg_sp_point_t p = {.p_HC_m = {0.01f, 0.0f, 0.14f}, .target = 0.002f};
-      const sg_msg_sp_dir_t d = {.n_H = {-1, 0, 0}, .force_limit_N = 5};
-      sg_pack_sp_point(k, &p, &f); n += rec(seed + n, (uint8_t)(k == 0 ? 3 : (k == 2 ? 6 : 3)), &f);
-      sg_pack_sp_dir(k, &d, &f); n += rec(seed + n, (uint8_t)(k == 1 ? 7 : 4), &f);
-    }
-    const sg_msg_command_t c = {.mode = (uint8_t)(step == 0 ? SG_MODE_IDLE : step), .finger_mask = 7,
-                                .flags = SG_CMD_FLAG_CLEAR_FAULTS, .clear_mask = 0xFFFF};
-    sg_pack_command(&c, &f); n += rec(seed + n, 0x40 | 0x05, &f);
-    sg_pack_host_hb(1, &f); n += rec(seed + n, 0x41, &f);
+  uint8_t seed[SG_FUZZ_SEED_MAX];
+  run(sg_fuzz_host, seed, sg_seed_host(seed, sizeof seed), 1);
+}
+
+/* Each input runs up to 600 ticks of the whole hand with its devices: a tenth of the count,
+ * spread over the seeds' variants. */
+static void control(void **state) {
+  (void)state;
+  for (int v = 0; v < SG_SEED_CONTROL_VARIANTS; ++v) {
+    uint8_t seed[SG_FUZZ_SEED_MAX];
+    run(sg_fuzz_control, seed, sg_seed_control(seed, sizeof seed, v), 10 * SG_SEED_CONTROL_VARIANTS);
   }
-  run(sg_fuzz_host, seed, n);
+}
+
+/* The seeds take the control target where the issue says the fuzzer never went: each runs the
+ * control law (pd_control.c) in the modes and through the events its comment names. */
+static void control_seeds_reach_the_control_law(void **state) {
+  (void)state;
+  uint8_t seed[SG_FUZZ_SEED_MAX];
+  sg_fuzz_control_stats_t st[SG_SEED_CONTROL_VARIANTS];
+  for (int v = 0; v < SG_SEED_CONTROL_VARIANTS; ++v) {
+    sg_fuzz_control(seed, sg_seed_control(seed, sizeof seed, v));
+    sg_fuzz_control_last(&st[v]);
+  }
+  /* 0: from IDLE through APPROACH, GRASP and HOLD; 7 N on a 5 N limit: FORCE_LIMIT, RELEASE */
+  assert_true(st[0].ticks_in_mode[SG_MODE_APPROACH] > 0 && st[0].ticks_in_mode[SG_MODE_GRASP] > 0);
+  assert_true(st[0].ticks_in_mode[SG_MODE_HOLD] > 0 && st[0].ticks_in_mode[SG_MODE_RELEASE] > 0);
+  assert_true(st[0].faults_seen & SG_FAULT_FORCE_LIMIT);
+  /* 1: 4.7 N above r F_lim = 4.5 N: the clamp acts in GRASP; then finger 1 over the limit */
+  assert_true(st[1].ticks_in_mode[SG_MODE_GRASP] > 0 && st[1].ticks_limited > 0);
+  assert_true(st[1].faults_seen & SG_FAULT_FORCE_LIMIT);
+  /* 2: HOLD locked, then the overload bit of a servo */
+  assert_true(st[2].ticks_locked > 0);
+  assert_true(st[2].faults_seen & SG_FAULT_SERVO_ERROR);
+  /* 3: HOLD on the force loop until finger 1's sensor is silent */
+  assert_true(st[3].ticks_in_mode[SG_MODE_HOLD] > 0);
+  assert_true(st[3].faults_seen & SG_FAULT_FT_SILENT);
 }
 
 int main(void) {
@@ -122,6 +119,8 @@ int main(void) {
       cmocka_unit_test(dynamixel),
       cmocka_unit_test(slcan),
       cmocka_unit_test(host),
+      cmocka_unit_test(control),
+      cmocka_unit_test(control_seeds_reach_the_control_law),
   };
   return cmocka_run_group_tests_name("fw_fuzz_smoke", tests, NULL, NULL);
 }

@@ -14,7 +14,14 @@
 
 #define CHECK(c) do { if (!(c)) abort(); } while (0)
 
-bool port_can_send(const sg_can_frame_t *frame) { CHECK(frame->dlc <= 8 && frame->id <= 0x7FF); return true; }
+static const sg_fuzz_sink_t *sink;
+void sg_fuzz_set_sink(const sg_fuzz_sink_t *s) { sink = s; }
+
+bool port_can_send(const sg_can_frame_t *frame) {
+  CHECK(frame->dlc <= 8 && frame->id <= 0x7FF);
+  if (sink) sink->can(sink->ctx, frame);
+  return true;
+}
 bool port_servo_send(uint8_t finger, const uint8_t *bytes, size_t n) {
   CHECK(finger < SG_NUM_FINGERS && n <= SG_DXL_TX_MAX);
   /* every packet the driver sends must carry a valid checksum */
@@ -26,6 +33,7 @@ bool port_servo_send(uint8_t finger, const uint8_t *bytes, size_t n) {
     i += len + 4;
   }
   CHECK(i == n);
+  if (sink) sink->servo(sink->ctx, finger, bytes, n);
   return true;
 }
 void port_watchdog_kick(void) {}
@@ -127,6 +135,13 @@ int sg_fuzz_slcan(const uint8_t *data, size_t n) {
   return 0;
 }
 
+static uint16_t host_frame_id(uint8_t sel, uint8_t low) {
+  static const uint16_t ids[] = {SG_ID_COMMAND, SG_ID_HOST_HB, SG_ID_TLM_CFG, SG_ID_SP_POINT, SG_ID_SP_DIR,
+                                 SG_ID_GAINS, SG_ID_SP_POINT + 2, SG_ID_SP_DIR + 1, SG_ID_GAINS + 2, 0x012, 0x7FF};
+  if (sel & 0x80) return (uint16_t)(((sel & 0x7F) << 4) | (low & 0xF));
+  return ids[(sel & 0x7F) % (sizeof ids / sizeof ids[0])];
+}
+
 int sg_fuzz_host(const uint8_t *data, size_t n) {
   static sg_hand_config_t cfg;
   static bool have_cfg;
@@ -138,9 +153,7 @@ int sg_fuzz_host(const uint8_t *data, size_t n) {
   uint8_t ctl;
   sg_can_frame_t f;
   while (next_frame(&data, &n, &ctl, &f)) {
-    static const uint16_t ids[] = {SG_ID_COMMAND, SG_ID_HOST_HB, SG_ID_TLM_CFG, SG_ID_SP_POINT, SG_ID_SP_DIR,
-                                   SG_ID_GAINS, SG_ID_SP_POINT + 2, SG_ID_SP_DIR + 1, SG_ID_GAINS + 2, 0x012, 0x7FF};
-    f.id = (ctl & 0x80) ? (uint16_t)(((ctl & 0x7F) << 4) | (f.data[7] & 0xF)) : ids[(ctl & 0x7F) % (sizeof ids / sizeof ids[0])];
+    f.id = host_frame_id(ctl, f.data[7]);
     sg_hand_can_rx(&h, &f, now);
     if (ctl & 0x40) {
       now += 1u + (ctl & 0x1F);
