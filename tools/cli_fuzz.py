@@ -411,6 +411,9 @@ def main():
     ap.add_argument("--strict", action="store_true", help="unnamed refusals are defects too")
     ap.add_argument("--json", action="store_true", help="print the summary as one JSON line")
     a = ap.parse_args()
+    # Each case runs in its own directory: a relative --bin (make fuzz passes build/bin/softgrasp)
+    # is resolved once, here, against the caller's directory.
+    a.bin = os.path.abspath(a.bin)
     if not os.access(a.bin, os.X_OK):
         sys.exit("cli_fuzz: %s is not built (make build)" % a.bin)
     rng = random.Random(a.seed)
