@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -24,6 +25,7 @@
 #include "softgrasp/fit/power_law_fit.hpp"
 #include "softgrasp/fit/tangential_fit.hpp"
 #include "softgrasp/io/document.hpp"
+#include "softgrasp/io/plausibility.hpp"
 #include "softgrasp/io/plot.hpp"
 #include "softgrasp/io/presets.hpp"
 
@@ -52,6 +54,7 @@ struct FitArgs {
   double fingertip_radius_m = 0;
   std::string out, plot;
   bool json = false;
+  bool allow_implausible = false;
 };
 
 std::uint64_t fnv1a64(const std::string& s) {
@@ -207,6 +210,28 @@ void add_common(CLI::App* s, FitArgs& a, const char* data_help) {
   s->add_option("--out", a.out, "write the material file (YAML; JSON when it ends in .json)");
   s->add_option("--plot", a.plot, "write a PNG of data against the model (and the CSV behind it, same name .csv)");
   s->add_flag("--json", a.json, "print one JSON document instead of the table");
+  s->add_flag("--allow-implausible", a.allow_implausible,
+              "fit columns (displacements over 50 mm, forces over 10 kN) or moduli outside their plausible ranges (a warning "
+              "each) instead of exit 2");
+}
+
+// The data's magnitudes against what a contact experiment on a fruit measures (io/plausibility.hpp):
+// millimetres under an `_m` header are a 1000x too large displacement, and a modulus 1e-9 x off.
+void check_columns(const FitArgs& a, const Loaded& l, const std::vector<std::pair<std::string, const PlausibleRange*>>& cols) {
+  std::vector<Implausible> found;
+  for (const auto& [name, range] : cols) {
+    if (!csv_has_column(l.table, name, l.map)) continue;
+    const Eigen::VectorXd v = csv_column(l.table, name, l.map);
+    check_column(name, v.data(), static_cast<long>(v.size()), *range, found);
+  }
+  enforce_plausible(found, a.allow_implausible, std::cerr);
+}
+
+void check_fitted_modulus(const FitArgs& a, const std::string& name, double value_Pa) {
+  std::vector<Implausible> found;
+  check_range(name + " (fitted)", value_Pa, plausible_modulus(), found);
+  for (Implausible& f : found) f.message += ": check the data's units (displacements in m, forces in N)";
+  enforce_plausible(found, a.allow_implausible, std::cerr);
 }
 
 void add_geometry(CLI::App* s, FitArgs& a) {
@@ -278,8 +303,10 @@ softgrasp::cli::Command add_fit_command(CLI::App& parent) {
       o.max_displacement_m = a->max_displacement_m;
       o.trim_at_knee = !a->no_trim;
       o.confidence = a->confidence;
+      check_columns(*a, l, {{"displacement_m", &plausible_contact_travel()}, {"force_N", &plausible_contact_force()}});
       const Eigen::VectorXd d = csv_column(l.table, "displacement_m", l.map), F = csv_column(l.table, "force_N", l.map);
       const NormalFit fit = fit_normal(d, F, geo, o);
+      check_fitted_modulus(*a, "E_Pa", fit.E_Pa.value);
       const nlohmann::json block = normal_fit_json(fit, geo, o.nu, l.prov);
       const nlohmann::json doc = material_document(l.base, "object", "normal", block,
                                                    make_elastic(fit.E_Pa.value, o.nu), std::nullopt, a->preset);
@@ -304,6 +331,9 @@ softgrasp::cli::Command add_fit_command(CLI::App& parent) {
       o.nu = nu_t->count() > 0 ? a->nu : (bm ? bm->nu : 0.35);
       if (a->E_star_Pa > 0) o.E_star_Pa = a->E_star_Pa;
       else if (bm) o.E_star_Pa = effective_modulus_Pa(*bm, geo.indenter);
+      check_columns(*a, l, {{"normal_force_N", &plausible_contact_force()}, {"tangential_force_N", &plausible_contact_force()},
+                            {"tangential_displacement_m", &plausible_contact_travel()},
+                            {"normal_displacement_m", &plausible_contact_travel()}});
       const Eigen::VectorXd P = csv_column(l.table, "normal_force_N", l.map);
       const Eigen::VectorXd dt = csv_column(l.table, "tangential_displacement_m", l.map);
       const Eigen::VectorXd Q = csv_column(l.table, "tangential_force_N", l.map);
@@ -311,6 +341,7 @@ softgrasp::cli::Command add_fit_command(CLI::App& parent) {
                                      ? csv_column(l.table, "normal_displacement_m", l.map)
                                      : Eigen::VectorXd();
       const TangentialFit fit = fit_tangential(P, dt, Q, dn, geo, o);
+      if (fit.contact_radius_known) check_fitted_modulus(*a, "G_Pa", fit.G_Pa.value);
       const nlohmann::json block = tangential_fit_json(fit, geo, o.nu, l.prov);
       // The material: the base's (the normal fit) when there is one, else E = 2 G (1 + nu).
       std::optional<ElasticMaterial> mat;
@@ -344,6 +375,9 @@ softgrasp::cli::Command add_fit_command(CLI::App& parent) {
       if (!(m.G_star_Pa > 0) || !std::isfinite(m.G_star_Pa))
         throw InputError("--material", "the model needs G*: give --material FILE (with object.material) or --G-star-Pa");
       if (m.mu < 0) throw InputError("--mu", "the model needs the friction coefficient: --mu or object.mu in --material");
+      check_columns(*a, l, {{"normal_displacement_m", &plausible_contact_travel()},
+                            {"tangential_displacement_m", &plausible_contact_travel()},
+                            {"normal_force_N", &plausible_contact_force()}, {"tangential_force_N", &plausible_contact_force()}});
       const Eigen::VectorXd dn = csv_column(l.table, "normal_displacement_m", l.map);
       const Eigen::VectorXd dt = csv_column(l.table, "tangential_displacement_m", l.map);
       const Eigen::VectorXd Pn = csv_column(l.table, "normal_force_N", l.map);
@@ -377,6 +411,7 @@ softgrasp::cli::Command add_fit_command(CLI::App& parent) {
       o.confidence = a->confidence;
       o.nu = nu_f->count() > 0 ? a->nu : 0.49;
       if (a->fingertip_radius_m > 0) o.fingertip_radius_m = a->fingertip_radius_m;
+      check_columns(*a, l, {{"contact_radius_m", &plausible_contact_radius()}, {"normal_force_N", &plausible_contact_force()}});
       const Eigen::VectorXd r = csv_column(l.table, "contact_radius_m", l.map);
       const Eigen::VectorXd N = csv_column(l.table, "normal_force_N", l.map);
       const PowerLawFit fit = fit_power_law(r, N, o);

@@ -2,6 +2,8 @@
 // find where k contacts should touch the object (grasp synthesis).
 #include <nlohmann/json.hpp>
 
+#include <iostream>
+
 #include "command.hpp"
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
@@ -12,6 +14,7 @@
 #include "softgrasp/io/plan_input.hpp"
 #include "softgrasp/io/plan_report.hpp"
 #include "softgrasp/io/plan_view.hpp"
+#include "softgrasp/io/plausibility.hpp"
 
 softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   using namespace softgrasp;
@@ -19,7 +22,7 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
     std::string method, criterion, out, view, lcm_url = channels::kDefaultUrl;
     int nodes = 0, starts = 0, k = 0;
     long long seed = 1;
-    bool json = false, quiet = false, publish = false;
+    bool json = false, quiet = false, publish = false, allow_implausible = false;
   };
   auto a = std::make_shared<Args>();
   cli::Command c;
@@ -40,6 +43,8 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   p->add_option("--out", a->out, "also write the plan as JSON to this file (softgrasp eval reads it back)");
   p->add_option("--view", a->view, "write a self-contained HTML 3D view of the object, contacts and forces");
   p->add_flag("--quiet", a->quiet, "no progress bar");
+  p->add_flag("--allow-implausible", a->allow_implausible,
+              "plan with sizes, moduli, friction or masses outside their plausible ranges (a warning each) instead of exit 2");
   p->add_flag("--publish", a->publish, "publish the plan on LCM (grasp_plan_t on SOFTGRASP_PLAN)");
   p->add_option("--lcm-url", a->lcm_url, "LCM provider of --publish (default udpm://239.255.76.67:7667?ttl=0)");
   c.run = [a, seed, file = c.file]() {
@@ -63,6 +68,7 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
         throw InputError("-k", "the file's hand lists " + std::to_string(setup.problem.hand.fingers.size()) +
                                    " fingers: give as many contacts, or one finger entry for all");
     }
+    enforce_plausible(check_plausible(setup.problem), a->allow_implausible, std::cerr);
     setup.options.quiet = a->quiet || a->json;
     if (!a->out.empty()) cli::check_writable(a->out, "--out");   // every output checked before the work
     if (!a->view.empty()) cli::check_writable(a->view, "--view");

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/io/json_reader.hpp"
 #include "softgrasp/io/plan_input.hpp"
 #include "softgrasp/io/plan_report.hpp"
+#include "softgrasp/io/plausibility.hpp"
 
 namespace softgrasp {
 
@@ -26,7 +28,7 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-std::vector<BatchJob> read_batch(const nlohmann::json& doc) {
+std::vector<BatchJob> read_batch(const nlohmann::json& doc, bool allow_implausible, std::ostream* warn) {
   const JsonReader root(doc, "");
   root.expect_object({"objects", "load_sets", "plan"});
   const JsonReader objs = root.child("objects"), sets = root.child("load_sets");
@@ -54,6 +56,10 @@ std::vector<BatchJob> read_batch(const nlohmann::json& doc) {
       try {
         const PlanSetup ps = read_plan_input(j.plan_document);
         j.object_label = ps.problem.object.name;
+        std::vector<Implausible> found = check_plausible(ps.problem);
+        if (allow_implausible)
+          for (Implausible& i : found) i.field = "objects[" + std::to_string(o) + "]" + (i.field.rfind("object", 0) == 0 ? i.field.substr(6) : "." + i.field);
+        enforce_plausible(found, allow_implausible, warn ? *warn : std::cerr);
       } catch (const InputError& e) {
         const std::string f = e.field();
         const bool in_obj = f.rfind("object", 0) == 0, in_loads = f.rfind("loads", 0) == 0;

@@ -14,6 +14,7 @@
 // a cluster's array jobs) can split a batch with no scheduler of ours. One JSON line per job.
 
 #include <nlohmann/json.hpp>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,9 @@ struct BatchJob {
 };
 
 /// Every job of the batch document (validated as a whole first, so a bad entry stops the
-/// batch before any work, naming the field).
-std::vector<BatchJob> read_batch(const nlohmann::json& doc);
+/// batch before any work, naming the field). An implausible input (io/plausibility.hpp) is a bad
+/// entry too, unless `allow_implausible`: then a warning line on `warn` each.
+std::vector<BatchJob> read_batch(const nlohmann::json& doc, bool allow_implausible = false, std::ostream* warn = nullptr);
 
 /// Runs one job: the JSON line of its result (never throws for an infeasible object).
 nlohmann::json run_batch_job(const BatchJob& job);

@@ -8,8 +8,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 
 #include "softgrasp/io/presets.hpp"
 
@@ -177,6 +179,35 @@ static void bad_input_exits_2_naming_the_place(void** /*state*/) {
   expect_bad("fit normal " + write_file("b7.csv", down) + g, "column 'displacement_m': the largest displacement is at data row 1", out);
 }
 
+static void millimetres_under_an_m_header_are_refused(void** /*state*/) {
+  // The apple's curve with its displacements in mm under `displacement_m` (issue 18: E = 95 Pa went
+  // through). Scaling delta by 1000 scales the fitted E by 1000^(-3/2) exactly (P = E* kappa
+  // (delta - delta0)^(3/2): the same fit in other units), so the warned run's E is that of the
+  // metre file times 1000^-1.5 = 3.162e-5: the 95 Pa of the issue.
+  std::istringstream in(slurp(ex("apple_plate.csv")));
+  std::string line, mm;
+  std::getline(in, line);
+  mm = line + "\n";
+  while (std::getline(in, line)) {
+    const size_t comma = line.find(',');
+    char b[64];
+    std::snprintf(b, sizeof b, "%.12g", std::stod(line.substr(0, comma)) * 1e3);
+    mm += b + line.substr(comma) + "\n";
+  }
+  const std::string file = write_file("apple_mm.csv", mm), out = path_of("mm.yaml");
+  expect_bad("fit normal " + file + " --object-radius-m 0.04 --out " + out,
+             "column 'displacement_m': reaches 1.7 m", out);
+  const Run r = run("fit normal " + file + " --object-radius-m 0.04 --allow-implausible --json");
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  SG_ASSERT_TRUE_MSG(r.err.find("warning: column 'displacement_m'") != std::string::npos &&
+                         r.err.find("(the value in mm)") != std::string::npos &&
+                         r.err.find("warning: E_Pa (fitted)") != std::string::npos,
+                     "%s", r.err.c_str());
+  const nlohmann::json m = nlohmann::json::parse(r.out);
+  const nlohmann::json d = run_json("fit normal " + ex("apple_plate.csv") + " --object-radius-m 0.04");
+  SG_ASSERT_REL(m["E_Pa"]["value"].get<double>(), d["E_Pa"]["value"].get<double>() * std::pow(1e3, -1.5), 1e-6);
+}
+
 static void plot_is_written(void** /*state*/) {
   const std::string png = path_of("normal.png");
   const Run r = run("fit normal " + ex("apple_plate.csv") + " --object-radius-m 0.04 --plot " + png);
@@ -194,6 +225,7 @@ int main(void) {
       cmocka_unit_test(fingertip_calibration),
       cmocka_unit_test(log_columns_are_mapped),
       cmocka_unit_test(bad_input_exits_2_naming_the_place),
+      cmocka_unit_test(millimetres_under_an_m_header_are_refused),
       cmocka_unit_test(plot_is_written),
   };
   const int rc = cmocka_run_group_tests(tests, nullptr, nullptr);

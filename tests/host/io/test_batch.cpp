@@ -3,6 +3,7 @@
 #include "sg_test.hpp"
 
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "softgrasp/common/error.hpp"
@@ -59,6 +60,24 @@ static void bad_entries_named_in_batch_terms(void** /*state*/) {
   }
 }
 
+// Issue 18: an object in millimetres is a bad entry, named in the batch's terms; allowed, a
+// warning names the same field.
+static void implausible_objects_named_in_batch_terms(void** /*state*/) {
+  std::string text = kBatch;
+  text.replace(text.find("{preset: tomato}"), 16, "{superquadric: {semi_axes_m: [30, 30, 40]}, material: {E_Pa: 2.0e6, nu: 0.35}, mu: 0.5, mass_kg: 0.2}");
+  try {
+    (void)read_batch(parse_document(text, "b.yaml"));
+    fail_msg("accepted a 60-80 m object");
+  } catch (const InputError& e) {
+    SG_ASSERT_TRUE_MSG(e.field() == "objects[1].superquadric.semi_axes_m[0]", "field '%s' (%s)", e.field().c_str(), e.what());
+  }
+  std::ostringstream warn;
+  const auto jobs = read_batch(parse_document(text, "b.yaml"), true, &warn);
+  assert_int_equal(static_cast<int>(jobs.size()), 6);
+  SG_ASSERT_TRUE_MSG(warn.str().find("warning: objects[1].superquadric.semi_axes_m[2]: 40 m") != std::string::npos, "%s",
+                     warn.str().c_str());
+}
+
 // Issue 17, item 2: a job that finds no grasp has no "stability" in its plan document, and
 // run_batch_job read that key from a const json with operator[] (undefined behaviour: the line
 // came out as `"stability":}` or `"stability":2.26e-306`, exit 0). Its line must be valid JSON
@@ -83,6 +102,7 @@ int main(void) {
       cmocka_unit_test(shards_partition_the_jobs),
       cmocka_unit_test(bad_shards_rejected),
       cmocka_unit_test(bad_entries_named_in_batch_terms),
+      cmocka_unit_test(implausible_objects_named_in_batch_terms),
       cmocka_unit_test(a_job_without_a_grasp_writes_valid_json),
   };
   return cmocka_run_group_tests_name("io/batch", tests, nullptr, nullptr);
