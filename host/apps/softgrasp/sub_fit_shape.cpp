@@ -5,9 +5,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <sstream>
+#include <vector>
 
 #include "softgrasp/common/error.hpp"
+#include "softgrasp/fit/fit_report.hpp"
+#include "softgrasp/io/plausibility.hpp"
 #include "softgrasp/io/presets.hpp"
 #include "softgrasp/mesh/mesh_file.hpp"
 #include "softgrasp/mesh/superquadric_fit.hpp"
@@ -17,7 +21,8 @@ namespace {
 struct ShapeArgs {
   std::string scan, units, out, like;
   double mass_kg = 0, mu = -1;
-  bool json = false;
+  std::vector<double> up;
+  bool json = false, allow_implausible = false;
 };
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -43,13 +48,25 @@ int run_fit_shape(const ShapeArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw InputError("", e.what());
   }
+  ShapeFitOptions fo;
+  if (!a.up.empty()) {
+    for (int i = 0; i < 3; ++i) fo.up_scan[i] = a.up[static_cast<size_t>(i)];
+    if (!fo.up_scan.allFinite() || !(fo.up_scan.norm() > 0))
+      throw InputError("--up", "expected a non-zero direction X,Y,Z in the scan's coordinates (the stem end), e.g. 0,0,1");
+  }
   ShapeFit fit;
   try {
-    fit = fit_superquadric(m.vertices_m);
+    fit = fit_superquadric(m.vertices_m, fo);
   } catch (const std::invalid_argument& e) {
     throw InputError("", e.what());
   }
   const Superquadric& sq = fit.shape;
+  // A scan in millimetres read with --units m is a 40 m pepper (io/plausibility.hpp).
+  std::vector<Implausible> found;
+  for (int i = 0; i < 3; ++i)
+    check_range("superquadric.semi_axes_m[" + std::to_string(i) + "]", sq.semi_axes_m[i], plausible_semi_axis(), found);
+  for (Implausible& f : found) f.message += " (--units " + a.units + ")";
+  enforce_plausible(found, a.allow_implausible, std::cerr);
   nlohmann::json obj;
   std::string name = a.scan.substr(a.scan.find_last_of('/') == std::string::npos ? 0 : a.scan.find_last_of('/') + 1);
   name = name.substr(0, name.find_last_of('.'));
@@ -80,14 +97,17 @@ int run_fit_shape(const ShapeArgs& a) {
                                  {"converged", fit.converged},
                                  {"iterations", fit.iterations},
                                  {"position_m", vec(fit.t_scan_m)},
-                                 {"axes", axes}};
+                                 {"axes", axes},
+                                 {"z_towards", a.up.empty() ? "the scan's largest z component positive" : "--up"}};
   obj["fit"] = {{"shape", report}};
   if (!a.out.empty()) {
     std::ostringstream s;
     s << "# softgrasp fit shape: superquadric least-squares fit (radial distance) of " << a.scan << "\n"
       << "# " << fit.points << " points, rms residual " << fit.rms_residual_m << " m, max " << fit.max_residual_m << " m\n"
       << "# fit.shape.position_m / axes: the object frame in the scan's coordinates (axes = columns of R)\n";
-    s << nlohmann::json({{"object", obj}}).dump(2) << "\n";
+    const bool json = a.out.size() >= 5 && a.out.substr(a.out.size() - 5) == ".json";
+    if (json) s.str("");  // JSON has no comments: the provenance is in fit.shape
+    s << (json ? nlohmann::json({{"object", obj}}).dump(2) + "\n" : to_yaml(nlohmann::json({{"object", obj}})));
     softgrasp::cli::write_file_atomically(a.out, s.str());
   }
   if (a.json) {
@@ -104,6 +124,11 @@ int run_fit_shape(const ShapeArgs& a) {
                   fit.converged ? "" : " [not converged]", fit.t_scan_m.x(), fit.t_scan_m.y(), fit.t_scan_m.z(),
                   fit.R_scan_object(0, 2), fit.R_scan_object(1, 2), fit.R_scan_object(2, 2));
     std::string text = b;
+    if (!a.up.empty()) {
+      std::snprintf(b, sizeof b, "           z towards --up: %.3g degrees from it%s\n", fit.up_angle_deg,
+                    fit.up_angle_deg > 60 ? " (the fitted axis is far from --up: the stem end may not be at +z)" : "");
+      text += b;
+    }
     if (!a.out.empty()) text += "object     written to " + a.out + (like ? "" : " (add material, mass and mu, or use --like PRESET)") + "\n";
     softgrasp::cli::print(text);
   }
@@ -117,11 +142,16 @@ void add_fit_shape_subcommand(CLI::App& fit, softgrasp::cli::Command& command) {
   CLI::App* s = fit.add_subcommand("shape", "Superquadric fitted to a scan (OBJ, STL, PLY mesh or point cloud): an object file");
   s->add_option("SCAN", a->scan, "the scan: OBJ, STL or PLY, mesh or point cloud")->required();
   s->add_option("--units", a->units, "the scan's length unit: m or mm (required)");
-  s->add_option("--out", a->out, "write the object as a plan/eval input (YAML) to this file");
+  s->add_option("--out", a->out, "write the object as a plan/eval input to this file (YAML; JSON when it ends in .json)");
   s->add_option("--like", a->like, "copy material, density, friction and damage from this object preset (e.g. sweet_pepper)");
   s->add_option("--mass-kg", a->mass_kg, "the object's mass [kg]")->check(CLI::PositiveNumber);
   s->add_option("--mu", a->mu, "friction coefficient")->check(CLI::NonNegativeNumber);
+  s->add_option("--up", a->up, "the object's +z side (the stem end) as a direction X,Y,Z in the scan's coordinates "
+                               "(default: the fitted axis's largest scan component positive, a scan taken stem up)")
+      ->delimiter(',')->expected(3);
   s->add_flag("--json", a->json, "print the object document as JSON instead of the summary");
+  s->add_flag("--allow-implausible", a->allow_implausible,
+              "write a fit whose size is outside 5 mm .. 1 m (a warning) instead of exit 2 (usually --units is wrong)");
   auto inner = command.run;
   auto file = command.file;
   command.run = [s, a, inner, file]() -> int {

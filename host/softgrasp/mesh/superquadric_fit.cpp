@@ -98,6 +98,23 @@ LmOut levenberg_marquardt(Params p, const Eigen::Matrix3d& R0, const std::vector
 
 }  // namespace
 
+void orient_superquadric_frame(Eigen::Matrix3d& R, const Eigen::Vector3d& up) {
+  const auto lead = [](const Eigen::Vector3d& v) {
+    Eigen::Index i = 0;
+    v.cwiseAbs().maxCoeff(&i);
+    return v[i];
+  };
+  const double z_sense = up.squaredNorm() > 0 ? R.col(2).dot(up) : lead(R.col(2));
+  if (z_sense < 0) {  // half a turn about y
+    R.col(2) = -R.col(2);
+    R.col(0) = -R.col(0);
+  }
+  if (lead(R.col(0)) < 0) {  // half a turn about z
+    R.col(0) = -R.col(0);
+    R.col(1) = -R.col(1);
+  }
+}
+
 double radial_distance_m(const Superquadric& sq, const Eigen::Vector3d& x_m) {
   const double n = x_m.norm();
   if (!(n > 0)) return -sq.semi_axes_m.minCoeff();
@@ -151,6 +168,9 @@ ShapeFit fit_superquadric(const std::vector<Eigen::Vector3d>& points_m, const Sh
       best.converged = lm.converged;
     }
   }
+  orient_superquadric_frame(best.R_scan_object, options.up_scan);
+  if (options.up_scan.squaredNorm() > 0)
+    best.up_angle_deg = std::acos(std::clamp(best.R_scan_object.col(2).dot(options.up_scan.normalized()), -1.0, 1.0)) * 180 / M_PI;
   best.points = static_cast<int>(points_m.size());
   double s2 = 0, mx = 0;
   for (const auto& p : points_m) {

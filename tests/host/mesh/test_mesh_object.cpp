@@ -150,6 +150,23 @@ static void a_fitted_scan_is_planned(void** /*state*/) {
   SG_ASSERT_TRUE_MSG(rms > 0.2e-3 && rms < 3e-3, "rms residual %g m", rms);
   const nlohmann::json& sq = doc["object"]["superquadric"];
   SG_ASSERT_NEAR(sq["semi_axes_m"][2].get<double>(), 0.045 * 0.97, 0.004);  // the body's c, less the shoulder
+  // The generated pepper has its stem at +z (mesh/test_shapes.hpp): the fitted frame keeps it there,
+  // so a stem exclusion `axis: [0, 0, 1]` guards the stem (issue 18: it came out at -z).
+  SG_ASSERT_TRUE_MSG(doc["object"]["fit"]["shape"]["axes"][2][2].get<double>() > 0.999, "z axis %s",
+                     doc["object"]["fit"]["shape"]["axes"][2].dump().c_str());
+  // --out x.yaml writes YAML (it wrote JSON), which plan reads; x.json writes JSON.
+  const std::string yaml = slurp(out);
+  SG_ASSERT_TRUE_MSG(yaml.find("object:\n") != std::string::npos && yaml.find("\"object\"") == std::string::npos, "%s", yaml.c_str());
+  const std::string jout = scratch() + "/pepper_fit.json";
+  assert_int_equal(run(std::string("fit shape ") + SOFTGRASP_EXAMPLES + "/objects/pepper_lobed.ply --units mm --out " + jout).code, 0);
+  assert_true(nlohmann::json::parse(slurp(jout))["object"]["superquadric"].is_object());
+  // --up reverses it; --units m on the millimetre scan is a 40 m pepper: exit 2 naming the slip.
+  const Run down = run(std::string("fit shape ") + SOFTGRASP_EXAMPLES + "/objects/pepper_lobed.ply --units mm --up 0,0,-1 --json");
+  SG_ASSERT_TRUE_MSG(nlohmann::json::parse(down.out)["object"]["fit"]["shape"]["axes"][2][2].get<double>() < -0.999, "%s",
+                     down.out.c_str());
+  const Run metres = run(std::string("fit shape ") + SOFTGRASP_EXAMPLES + "/objects/pepper_lobed.ply --units m");
+  SG_ASSERT_TRUE_MSG(metres.code == 2 && metres.err.find("(the value in mm)") != std::string::npos, "exit %d: %s", metres.code,
+                     metres.err.c_str());
   const Run p = run("plan " + out + " -k 3 --method exhaustive --nodes 60 --json");
   SG_ASSERT_TRUE_MSG(p.code == 0, "plan of the fitted object: exit %d: %s", p.code, p.err.c_str());
   // A point cloud (PLY, vertices only) fits too; units are required.

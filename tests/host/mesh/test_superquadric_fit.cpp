@@ -57,6 +57,52 @@ static void recovers_known_parameters_from_noisy_samples(void** /*state*/) {
   }
 }
 
+// Issue 18: the fitted frame's sense was the eigen solver's (the pepper scan came out stem down).
+// A superquadric posed so that its z points at (1, 2, -1)/sqrt(6) rotated: without --up the fitted
+// z has its largest component positive, with up = the true axis it is the true axis, with up
+// reversed it is reversed; the frame stays right-handed and the residual is the same (half-turns
+// about the frame's axes map a superquadric onto itself).
+static void the_frame_points_up(void** /*state*/) {
+  const Superquadric truth = make_superquadric({0.045, 0.035, 0.055}, 0.7, 0.9);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2.5, Eigen::Vector3d(1, 0.3, 0.2).normalized()).toRotationMatrix();
+  const std::vector<Eigen::Vector3d> pts = samples(truth, R, Eigen::Vector3d(0.01, 0.02, 0.2), 2000, 0.1e-3, 5);
+  const ShapeFit plain = fit_superquadric(pts);
+  Eigen::Index i = 0;
+  plain.R_scan_object.col(2).cwiseAbs().maxCoeff(&i);
+  SG_ASSERT_TRUE_MSG(plain.R_scan_object(i, 2) > 0, "z (%g %g %g)", plain.R_scan_object(0, 2), plain.R_scan_object(1, 2),
+                     plain.R_scan_object(2, 2));
+  plain.R_scan_object.col(0).cwiseAbs().maxCoeff(&i);
+  assert_true(plain.R_scan_object(i, 0) > 0);
+  for (const double sense : {1.0, -1.0}) {
+    ShapeFitOptions o;
+    o.up_scan = sense * R.col(2);
+    const ShapeFit f = fit_superquadric(pts, o);
+    SG_ASSERT_TRUE_MSG(f.R_scan_object.col(2).dot(R.col(2)) * sense > 0.999, "sense %g: z . true z = %g", sense,
+                       f.R_scan_object.col(2).dot(R.col(2)));
+    SG_ASSERT_NEAR(f.R_scan_object.determinant(), 1.0, 1e-9);
+    SG_ASSERT_NEAR(f.up_angle_deg, 0.0, 2.6);  // acos(0.999)
+    SG_ASSERT_REL(f.rms_residual_m, plain.rms_residual_m, 1e-6);
+  }
+}
+
+static void orienting_keeps_the_shape(void** /*state*/) {
+  // A frame with z = -ez and x = -ex (a half-turn about y of the identity, then of z): turned back
+  // to the identity; every point's inside-outside value is the same in both frames.
+  const Superquadric sq = make_superquadric({0.03, 0.04, 0.05}, 0.8, 1.2);
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // half a turn about x: z down, y flipped
+  const Eigen::Matrix3d R0 = R;
+  orient_superquadric_frame(R, Eigen::Vector3d::Zero());
+  SG_ASSERT_NEAR((R - Eigen::Matrix3d::Identity()).norm(), 0, 1e-15);
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(-0.02, 0.01, -0.04)})
+    SG_ASSERT_REL(inside_outside(sq, R.transpose() * p), inside_outside(sq, R0.transpose() * p), 1e-12);
+  // up decides against the largest component.
+  R << 0, 0, 1, 0, 1, 0, -1, 0, 0;  // z = +ex
+  orient_superquadric_frame(R, Eigen::Vector3d(-1, 0, 0.1));
+  assert_true(R(0, 2) < 0);
+  SG_ASSERT_NEAR(R.determinant(), 1.0, 1e-12);
+}
+
 static void a_partial_scan_still_fits(void** /*state*/) {
   // Only the upper 70 % of an ellipsoid (what a camera above a conveyor sees).
   const Superquadric truth = make_superquadric({0.04, 0.04, 0.045}, 1.0, 1.0);
@@ -92,6 +138,8 @@ static void bad_clouds_are_refused(void** /*state*/) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(recovers_known_parameters_from_noisy_samples),
+      cmocka_unit_test(the_frame_points_up),
+      cmocka_unit_test(orienting_keeps_the_shape),
       cmocka_unit_test(a_partial_scan_still_fits),
       cmocka_unit_test(bad_clouds_are_refused),
   };
