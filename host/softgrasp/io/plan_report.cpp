@@ -125,6 +125,11 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   j["format"] = kPlanFormat;
   j["method"] = to_string(plan.method);
   j["objective"] = objective_word(setup);
+  // The criterion the plan was chosen by (stiffness, preload, linf, l2); its forces (quality,
+  // loads[]) are eq. 3.4's under force_criterion.
+  j["criterion"] = objective_word(setup);
+  j["force_criterion"] = to_string(pr.criterion);
+  j["warnings"] = plan.found ? plan_warnings(setup, plan) : std::vector<std::string>{};
   j["found"] = plan.found;
   if (!plan.found) j["message"] = plan.message;
   j["k"] = pr.k;
@@ -191,6 +196,21 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   in["safety"] = {{"friction", pr.friction_safety}};
   j["input"] = in;
   return j;
+}
+
+std::vector<std::string> plan_warnings(const PlanSetup& setup, const Plan& plan) {
+  std::vector<std::string> w;
+  const GraspEvaluation& ev = plan.evaluation;
+  if (std::isfinite(ev.margin) && ev.margin < kSmallDamageMargin)
+    w.push_back("damage margin only " + format_number("%.3g", ev.margin) + " x: the worst load's forces are within " +
+                format_number("%.0f", 100 * (1 - 1 / ev.margin)) + " % of the bruise limit; a firmer load or a setpoint error bruises");
+  if (setup.options.objective == PlanObjective::kStiffness && std::isfinite(plan.seed_quality) && plan.seed_quality > 0 &&
+      ev.quality > 1.5 * plan.seed_quality)
+    w.push_back("criterion stiffness: the stiffest grasp needs " + format_number("%.4g", ev.quality) + " N under its worst load, " +
+                format_number("%.3g", ev.quality / plan.seed_quality) + " x the " + format_number("%.4g", plan.seed_quality) +
+                " N of the force-optimal grasp the discrete search found (criterion " + to_string(setup.problem.criterion) +
+                " would use less force)");
+  return w;
 }
 
 std::string plan_table(const PlanSetup& setup, const Plan& plan) {
@@ -260,6 +280,7 @@ std::string plan_table(const PlanSetup& setup, const Plan& plan) {
   }
   o << "search     " << plan.discrete_nodes << " nodes, " << plan.discrete_subsets << " subsets, best discrete "
     << format_number("%.5g", plan.seed_quality) << " N; " << format_number("%.3f", plan.seconds) << " s\n";
+  for (const std::string& w : plan_warnings(setup, plan)) o << "warning    " << w << "\n";
   return o.str();
 }
 

@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "softgrasp/io/plan_input.hpp"
 
@@ -17,6 +18,14 @@ inline constexpr const char* kPlanFormat = "softgrasp-plan/1";
 
 nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan);
 std::string plan_table(const PlanSetup& setup, const Plan& plan);
+
+/// What a user should know before using a found plan (the table's `warning` lines, the JSON's
+/// `warnings`): a damage margin under kSmallDamageMargin (the forces within 1/1.5 of the bruise
+/// limit under the worst load); under criterion stiffness, a grasp that needs over 1.5 x the
+/// force of the force-optimal grasp the discrete search found (the stiffest layout is bought
+/// with force).
+inline constexpr double kSmallDamageMargin = 1.5;
+std::vector<std::string> plan_warnings(const PlanSetup& setup, const Plan& plan);
 
 /// The eval-schema description of an object / fingertip (explicit values, no preset).
 nlohmann::json object_schema_json(const GraspObject& object);

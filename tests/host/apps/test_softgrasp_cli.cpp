@@ -51,6 +51,35 @@ static void eval_json_contract(void** /*state*/) {
   assert_true(c0.at("max_pressure_Pa").get<double>() > 0);
 }
 
+// Issue 18 item 4: criterion stiffness is named as such in the table and JSON (it said linf), the
+// force criterion of its eq. 3.4 forces beside it, and a plan that buys stiffness with force, or
+// comes near the bruise limit, says so.
+static void stiffness_is_a_named_criterion_with_its_warnings(void** /*state*/) {
+  const char* doc = "object: {preset: apple}\nfingertip: {preset: dragon_skin_30}\nk: 3\nloads: [{family: gravity, directions: 6}]\n";
+  const std::string file = write_file("stiff.yaml", doc);
+  Run r = run("plan --quiet --json --criterion stiffness " + file);
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  nlohmann::json j = nlohmann::json::parse(r.out);
+  assert_string_equal(j.at("criterion").get<std::string>().c_str(), "stiffness");
+  assert_string_equal(j.at("force_criterion").get<std::string>().c_str(), "linf");
+  const double ratio = j.at("quality").get<double>() / j.at("discrete_search").at("best_quality").get<double>();
+  bool said = false;
+  for (const auto& w : j.at("warnings")) said = said || w.get<std::string>().find("criterion stiffness: the stiffest grasp needs") == 0;
+  SG_ASSERT_TRUE_MSG(said == (ratio > 1.5), "ratio %g, warnings %s", ratio, j.at("warnings").dump().c_str());
+  r = run("plan --quiet --criterion stiffness " + file);
+  SG_ASSERT_TRUE_MSG(r.out.find("criterion stiffness") != std::string::npos && r.out.find("criterion linf,") == std::string::npos, "%s",
+                     r.out.c_str());
+  // A bruise limit of 3 N against the apple's linf optimum of about 2.5 N: margin under 1.5, warned.
+  std::string text = doc;
+  text.replace(text.find("{preset: apple}"), 15, "{preset: apple, damage: {max_normal_force_N: 3.0}}");
+  r = run("plan --quiet --json " + write_file("near.yaml", text));
+  SG_ASSERT_TRUE_MSG(r.code == 0, "exit %d: %s", r.code, r.err.c_str());
+  j = nlohmann::json::parse(r.out);
+  const double margin = j.at("damage_margin").get<double>();
+  SG_ASSERT_TRUE_MSG(margin < 1.5, "margin %g: the case does not test the warning", margin);
+  SG_ASSERT_TRUE_MSG(j.at("warnings").dump().find("damage margin only") != std::string::npos, "%s", j.at("warnings").dump().c_str());
+}
+
 static void criterion_flag_overrides(void** /*state*/) {
   const Run r = run("eval --json --criterion l2 " + write_file("two.yaml", kTwoFingers));
   assert_int_equal(r.code, 0);
@@ -385,6 +414,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(eval_json_contract),
       cmocka_unit_test(criterion_flag_overrides),
+      cmocka_unit_test(stiffness_is_a_named_criterion_with_its_warnings),
       cmocka_unit_test(infeasible_exits_1),
       cmocka_unit_test(table_output_by_default),
       cmocka_unit_test(bad_input_exits_2_with_one_message),
