@@ -33,10 +33,10 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   p->add_option("--method", a->method,
                 "continuous (Ipopt, multi-start; default), exhaustive (every k-subset of --nodes), fd (finite-difference "
                 "gradient descent, multi-start) or stochastic (simulated annealing, multi-start; --seed)");
-  p->add_option("--nodes", a->nodes, "surface nodes of --method exhaustive (default 1000)");
-  p->add_option("--starts", a->starts, "local optimisations of --method continuous, fd or stochastic (default 6)");
+  CLI::Option* nodes = p->add_option("--nodes", a->nodes, "surface nodes of --method exhaustive (default 1000)");
+  CLI::Option* starts = p->add_option("--starts", a->starts, "local optimisations of --method continuous, fd or stochastic (default 6)");
   CLI::Option* seed = p->add_option("--seed", a->seed, "random sequence of --method stochastic (default 1; start s uses seed + s)");
-  p->add_option("-k", a->k, "number of contacts (overrides the file)");
+  CLI::Option* k = p->add_option("-k", a->k, "number of contacts (overrides the file)");
   p->add_option("--criterion", a->criterion,
                 "linf, l2, stiffness or preload (one set of finger setpoints for every load; overrides the file)");
   p->add_flag("--json", a->json, "print one JSON document instead of the table");
@@ -47,15 +47,26 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
               "plan with sizes, moduli, friction or masses outside their plausible ranges (a warning each) instead of exit 2");
   p->add_flag("--publish", a->publish, "publish the plan on LCM (grasp_plan_t on SOFTGRASP_PLAN)");
   p->add_option("--lcm-url", a->lcm_url, "LCM provider of --publish (default udpm://239.255.76.67:7667?ttl=0)");
-  c.run = [a, seed, file = c.file]() {
+  c.run = [a, seed, nodes, starts, k, file = c.file]() {
     PlanSetup setup = read_plan_input(load_document(*file));
     if (!a->method.empty()) setup.options.method = parse_plan_method(a->method, "--method");
     if (!a->criterion.empty()) {
       apply_plan_criterion(a->criterion, "--criterion", setup);
       check_plan_objective(setup, "--criterion");
     }
-    if (a->nodes > 0) setup.options.exhaustive_nodes = a->nodes;
-    if (a->starts > 0) setup.options.starts = a->starts;
+    // A given option is used or refused, never ignored (issue 18: --starts 0 was dropped silently).
+    const bool exhaustive = setup.options.method == PlanMethod::kExhaustive;
+    if (nodes->count() > 0) {
+      if (a->nodes < 1) throw InputError("--nodes", "must be >= 1, got " + std::to_string(a->nodes));
+      if (!exhaustive) throw InputError("--nodes", "applies to --method exhaustive (the local methods choose their own coarse nodes)");
+      setup.options.exhaustive_nodes = a->nodes;
+    }
+    if (starts->count() > 0) {
+      if (a->starts < 1) throw InputError("--starts", "must be >= 1, got " + std::to_string(a->starts));
+      if (exhaustive) throw InputError("--starts", "applies to --method continuous, fd or stochastic (exhaustive has no starts)");
+      setup.options.starts = a->starts;
+    }
+    if (k->count() > 0 && a->k < 1) throw InputError("-k", "must be >= 1, got " + std::to_string(a->k));
     if (seed->count() > 0) {
       if (a->seed < 0) throw InputError("--seed", "must be >= 0, got " + std::to_string(a->seed));
       setup.options.stochastic.seed = static_cast<std::uint64_t>(a->seed);

@@ -280,6 +280,10 @@ const char* to_string(Criterion c) { return c == Criterion::kLinf ? "linf" : "l2
 Criterion parse_criterion(const std::string& s, const std::string& field) {
   if (s == "linf") return Criterion::kLinf;
   if (s == "l2") return Criterion::kL2;
+  if (s == "stiffness" || s == "preload")  // plan's objectives (plan_input.cpp takes them before this)
+    throw InputError(field, "'" + s + "' chooses where the contacts go (softgrasp plan --criterion " + s +
+                                "); eval judges a given grasp's forces by linf or l2 and reports its stiffness and preload "
+                                "whatever the criterion");
   throw InputError(field, "expected linf or l2, got '" + s + "'");
 }
 

@@ -69,6 +69,10 @@ static void stiffness_is_a_named_criterion_with_its_warnings(void** /*state*/) {
   r = run("plan --quiet --criterion stiffness " + file);
   SG_ASSERT_TRUE_MSG(r.out.find("criterion stiffness") != std::string::npos && r.out.find("criterion linf,") == std::string::npos, "%s",
                      r.out.c_str());
+  // eval judges a given grasp: stiffness is refused with the reason and the command that takes it.
+  r = run("eval --criterion stiffness " + write_file("two.yaml", kTwoFingers));
+  SG_ASSERT_TRUE_MSG(r.code == 2 && r.err.find("softgrasp plan --criterion stiffness") != std::string::npos, "exit %d: %s", r.code,
+                     r.err.c_str());
   // A bruise limit of 3 N against the apple's linf optimum of about 2.5 N: margin under 1.5, warned.
   std::string text = doc;
   text.replace(text.find("{preset: apple}"), 15, "{preset: apple, damage: {max_normal_force_N: 3.0}}");
@@ -313,6 +317,12 @@ static void plan_criterion_flag_accepts_every_criterion(void** /*state*/) {
   SG_ASSERT_TRUE_MSG(p.code == 0, "exit %d: %s", p.code, p.err.c_str());
   assert_string_equal(nlohmann::json::parse(p.out).at("objective").get<std::string>().c_str(), "preload");
   expect_bad("plan --criterion l3 " + f, "--criterion");
+  // A given option is used or refused, never ignored (issue 18: --starts 0 ran the default 6).
+  expect_bad("plan --starts 0 " + f, "--starts: must be >= 1, got 0");
+  expect_bad("plan --method exhaustive --starts 2 " + f, "--starts: applies to --method continuous");
+  expect_bad("plan --nodes 50 " + f, "--nodes: applies to --method exhaustive");
+  expect_bad("plan --method exhaustive --nodes 0 " + f, "--nodes: must be >= 1");
+  expect_bad("plan -k 0 " + f, "-k: must be >= 1");
 }
 
 static void plan_preload_bad_input_exits_2(void** /*state*/) {
