@@ -25,7 +25,7 @@ target_compile_options(firmware_protocol_cxx_check PRIVATE -Wall -Wextra -Werror
 # buses on Unix sockets. See ports/posix/port_posix.c.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ports/posix/main_posix.c)
 add_executable(softgrasp_fw_posix ports/posix/main_posix.c ports/posix/port_posix.c ports/posix/can_unix.c)
-target_link_libraries(softgrasp_fw_posix PRIVATE firmware_core)
+target_link_libraries(softgrasp_fw_posix PRIVATE firmware_core softgrasp_version)  # --version (host/softgrasp/common/version.h)
 target_compile_options(softgrasp_fw_posix PRIVATE ${SG_FW_WARNINGS})
 target_compile_definitions(softgrasp_fw_posix PRIVATE _GNU_SOURCE)
 set_target_properties(softgrasp_fw_posix PROPERTIES C_STANDARD 11 RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

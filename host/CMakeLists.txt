@@ -15,7 +15,7 @@ endforeach()
 add_library(softgrasp_core STATIC ${SOFTGRASP_CORE_SOURCES})
 target_include_directories(softgrasp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(softgrasp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json ipopt_external Threads::Threads)
+target_link_libraries(softgrasp_core PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json ipopt_external Threads::Threads softgrasp_version)
 # Eigen's expression templates trip -Wmaybe-uninitialized in GCC 12 at -O2 (false positives).
 target_compile_options(softgrasp_core PUBLIC -Wno-maybe-uninitialized)
 # The force solver's sqrt calls need no errno (its inputs are checked first): without the

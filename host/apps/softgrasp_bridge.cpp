@@ -33,6 +33,7 @@ void log_line(const std::string& s) {
 int main(int argc, char** argv) {
   using namespace softgrasp;
   CLI::App app{"softgrasp-bridge: LCM <-> CAN between the host planner and the hand"};
+  softgrasp::tool::prepare_app(app, "softgrasp-bridge");
   std::string can_url, lcm_url = channels::kDefaultUrl;
   int silent_ms = 350, host_ms = 250, refresh_ms = 1000 / static_cast<int>(SG_NOMINAL_SETPOINT_HZ);
   double duration_s = 0;

@@ -24,6 +24,7 @@ std::string default_iface(const softgrasp::CanUrl& u) {
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-candump: print the frames of a CAN bus in candump log format"};
+  softgrasp::tool::prepare_app(app, "softgrasp-candump");
   std::string url, log_path, iface;
   long count = 0;
   double timeout_s = 0;

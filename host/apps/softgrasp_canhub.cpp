@@ -20,6 +20,7 @@ void on_report(int) { g_report = 1; }
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-canhub: hub of a simulated CAN bus (sim:NAME)"};
+  softgrasp::tool::prepare_app(app, "softgrasp-canhub");
   softgrasp::HubOptions o;
   app.add_option("NAME", o.name, "bus name (sim:NAME)")->required();
   app.add_option("--dir", o.dir, "socket directory (default $SOFTGRASP_CAN_DIR or /tmp/softgrasp-can)");

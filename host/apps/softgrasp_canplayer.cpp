@@ -14,6 +14,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-canplayer: replay a candump log onto a CAN bus"};
+  softgrasp::tool::prepare_app(app, "softgrasp-canplayer");
   std::string file, url, iface;
   bool no_timing = false;
   app.add_option("FILE", file, "candump log")->required();

@@ -21,6 +21,7 @@
 #include "softgrasp/flash/flasher.hpp"
 #include "softgrasp/flash/image.hpp"
 #include "softgrasp/serial/serial_port.hpp"
+#include "tool_main.hpp"
 
 namespace {
 
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Flash STM32 firmware over the ROM bootloader (AN3155 UART, 8E1).\n"
                "Exit codes: 0 written and read back identical; 1 device error (no answer, NACK, wrong chip, "
                "reset mid-write, verify mismatch); 2 bad input (unreadable image, too large, bad arguments)."};
+  softgrasp::tool::prepare_app(app, "softgrasp-flash");
   std::string port, image_path, base_text = "0x08000000", boot_seq = "none";
   int baud = 115200;
   bool list = false, mass_erase = false, force = false, no_go = false, verify_only = false;
@@ -93,7 +95,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitBadInput;
+    return softgrasp::tool::parse_exit("softgrasp-flash", app, e);
   }
   if (list) return list_ports();
   try {

@@ -1,6 +1,6 @@
 // softgrasp-hil [--target posix|qemu] [--scenario NAME[,NAME..]|all] [--plan PLAN.json] [--out DIR]
 //               [--loads N] [--fault-loads N] [--seed N] [--no-plots] [--no-timing-asserts]
-//               [--no-realtime] [--penetration-target] [--object-height M] [--timeout S]
+//               [--no-realtime] [--penetration-target] [--contact-height-m M] [--timeout S]
 //               [--force-scale K] [--hold-mode force|lock] [--summary] [--bench]
 // Hardware-in-the-loop: the plan executed by the real firmware (POSIX process or ARM image in
 // QEMU) on the simulated plant, through the CAN hub, the bridge and LCM (host/softgrasp/hil/).
@@ -30,6 +30,7 @@
 #include "softgrasp/hil/process.hpp"
 #include "softgrasp/hil/report.hpp"
 #include "softgrasp_fw/hand_protocol.h"
+#include "tool_main.hpp"
 
 using namespace softgrasp;
 using namespace softgrasp::hil;
@@ -110,6 +111,7 @@ bool hub_baseline(const std::string& bin_dir, double& median_us, double& p99_us)
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-hil: hardware-in-the-loop runs of a grasp plan (firmware + simulated plant)"};
+  softgrasp::tool::prepare_app(app, "softgrasp-hil");
   std::string target = "posix", scenario = "all", plan_path, out_dir = "build/hil", netns_dir, lcm_url = "udpm://239.255.76.67:7667?ttl=0";
   int loads = 0, fault_loads = 2, retries = 1;
   uint64_t seed = 1;
@@ -123,7 +125,7 @@ int main(int argc, char** argv) {
   app.add_option("--fault-loads", fault_loads, "loads applied in the fault scenarios (default 2)")->check(CLI::NonNegativeNumber);
   app.add_option("--seed", seed, "seed of the hub's faults and the plant's noise (default 1)");
   app.add_option("--timeout", timeout_s, "overall timeout per scenario [s] (default 120)")->check(CLI::Range(5.0, 3600.0));
-  app.add_option("--object-height", object_z_m, "height of the contacts' centroid above the palm [m] (default 0.14: nearly straight fingers reach the apple's equator)")->check(CLI::Range(0.02, 0.2));
+  app.add_option("--contact-height-m", object_z_m, "height of the contacts' centroid above the palm [m] (default 0.14: nearly straight fingers reach the apple's equator)")->check(CLI::Range(0.02, 0.2));
   double force_scale = 0, force_limit_ratio = 0;
   app.add_option("--force-limit-ratio", force_limit_ratio,
                  "hand force limit = the plan's damage limit x this (default: 0.8 on posix; 0.7 on qemu, where the 33 Hz force "
@@ -155,7 +157,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return softgrasp::tool::parse_exit("softgrasp-hil", app, e);
   }
   const std::string bin_dir = dir_of(self_exe());
   const std::string build_dir = dir_of(bin_dir);
@@ -296,8 +298,8 @@ int main(int argc, char** argv) {
     char b[512];
     const Eigen::Quaterniond& q = hp.placement.R_HO;
     std::snprintf(b, sizeof b,
-                  "softgrasp-hil: target %s, plan %s (%d contacts, %zu loads); object at (%.4f, %.4f, %.4f) m, quat (%.4f, %.4f, %.4f, %.4f);"
-                  " contact -> finger",
+                  "softgrasp-hil: target %s, plan %s (%d contacts, %zu loads); object at --object-position %.6g,%.6g,%.6g"
+                  " --object-quat %.6g,%.6g,%.6g,%.6g (softgrasp run / softgrasp-plant); contact -> finger",
                   target.c_str(), plan_path.c_str(), hp.plan.num_contacts, hp.loads.size(), hp.placement.p_HO_m.x(), hp.placement.p_HO_m.y(),
                   hp.placement.p_HO_m.z(), q.w(), q.x(), q.y(), q.z());
     std::string s = b;

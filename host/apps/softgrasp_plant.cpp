@@ -1,5 +1,5 @@
 // softgrasp-plant --servo P0 P1 P2 --can URL [--can-dir DIR] --plan PLAN.json
-//                 [--object-position X Y Z] [--object-quat W X Y Z] [--lcm-url URL]
+//                 [--object-position X,Y,Z] [--object-quat W,X,Y,Z] [--lcm-url URL]
 //                 [--report FILE] [--seed N] [--duration S] [--quiet]
 // The hand's hardware in real time (host/softgrasp/plant/plant.hpp): the simulator stepped
 // against CLOCK_MONOTONIC as the three-finger hand, its nine AX-12A servos answering on the three
@@ -29,9 +29,12 @@
 #include <deque>
 #include <fstream>
 #include <memory>
+#include <iterator>
 #include <string>
 #include <vector>
 
+#include "softgrasp/comm/hand_frame.hpp"
+#include "softgrasp/io/build_info.hpp"
 #include "tool_main.hpp"
 #include "softgrasp/can/can_bus.hpp"
 #include "softgrasp/comm/channels.hpp"
@@ -131,9 +134,11 @@ struct LcmIn {
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-plant: the simulated three-finger hand (servos, F/T sensors, object) in real time"};
+  softgrasp::tool::prepare_app(app, "softgrasp-plant");
   std::vector<std::string> servo_paths;
   std::string can_url, can_dir, plan_path, lcm_url = channels::kDefaultUrl, report_path;
-  std::vector<double> pos{0.0, 0.0, 0.1}, quat{1.0, 0.0, 0.0, 0.0};
+  std::vector<double> pos(std::begin(hand_frame::kDefaultObjectPosition_m), std::end(hand_frame::kDefaultObjectPosition_m)),
+      quat{1.0, 0.0, 0.0, 0.0};
   uint64_t seed = 1;
   double duration_s = 0;
   app.add_option("--servo", servo_paths, "the three servo lines (finger 0, 1, 2): the firmware's pty slaves")
@@ -142,8 +147,10 @@ int main(int argc, char** argv) {
   app.add_option("--can", can_url, "the CAN bus of the F/T sensors: sim:NAME (or any can_bus.hpp URL)")->required();
   app.add_option("--can-dir", can_dir, "socket directory of a sim: bus (sets SOFTGRASP_CAN_DIR)");
   app.add_option("--plan", plan_path, "the plan (softgrasp plan --out): its object block")->required();
-  app.add_option("--object-position", pos, "object centre in the hand frame [m] (default 0 0 0.1)")->expected(3);
-  app.add_option("--object-quat", quat, "object orientation in the hand frame, W X Y Z (default 1 0 0 0)")->expected(4);
+  app.add_option("--object-position", pos, "object centre in the hand frame, X,Y,Z [m] (softgrasp-hil prints the pose it uses)")
+      ->delimiter(',')
+      ->expected(3);
+  app.add_option("--object-quat", quat, "object orientation in the hand frame, unit quaternion W,X,Y,Z")->delimiter(',')->expected(4);
   app.add_option("--lcm-url", lcm_url, "LCM provider (default udpm://239.255.76.67:7667?ttl=0; memq:// for none)");
   app.add_option("--report", report_path, "write the report (JSON) here at the end");
   app.add_option("--seed", seed, "seed of the F/T noise (default 1)");
@@ -152,11 +159,8 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet", g_quiet, "no progress lines on stderr");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
+    return softgrasp::tool::parse_exit("softgrasp-plant", app, e);
   }
   if (!can_dir.empty()) setenv("SOFTGRASP_CAN_DIR", can_dir.c_str(), 1);
 
@@ -414,6 +418,7 @@ int main(int argc, char** argv) {
                      {"can_send_failures", can_send_fail},
                      {"servo_write_failures", line_write_fail},
                      {"lcm_malformed", in.malformed}};
+  rep["softgrasp"] = softgrasp::build_info_json();
   int rc = 0;
   if (!report_path.empty()) {
     try {

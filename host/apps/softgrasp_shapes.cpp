@@ -9,9 +9,11 @@
 
 #include "softgrasp/mesh/mesh_file.hpp"
 #include "softgrasp/mesh/test_shapes.hpp"
+#include "tool_main.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"softgrasp-shapes: write the generated produce meshes (pepper_lobed.ply, apple_dimpled.ply)"};
+  softgrasp::tool::prepare_app(app, "softgrasp-shapes");
   std::string dir = ".";
   int sub = 4;
   app.add_option("--out-dir", dir, "directory to write into (default .)");
@@ -19,8 +21,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return e.get_exit_code() == 0 ? 0 : 2;
+    return softgrasp::tool::parse_exit("softgrasp-shapes", app, e);
   }
   try {
     softgrasp::write_ply(dir + "/pepper_lobed.ply", softgrasp::lobed_pepper_mesh(sub), 1e-3);

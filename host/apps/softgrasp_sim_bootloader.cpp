@@ -28,6 +28,7 @@
 #include <thread>
 
 #include "softgrasp/flash/sim_bootloader.hpp"
+#include "tool_main.hpp"
 
 namespace {
 
@@ -68,6 +69,7 @@ bool write_all(int fd, const uint8_t* p, std::size_t n) {
 int main(int argc, char** argv) {
   using namespace softgrasp::flash;
   CLI::App app{"Simulated STM32 ROM bootloader (AN3155) on a pseudo-terminal"};
+  softgrasp::tool::prepare_app(app, "softgrasp-sim-bootloader");
   std::string pid_text = "0x413", dump_path;
   double erase_scale = 1.0;
   int fill = 0xFF;
@@ -85,7 +87,11 @@ int main(int argc, char** argv) {
   app.add_option("--nack-erase", faults.nack_erase, "NACK the n-th erase");
   app.add_option("--corrupt-in-read", faults.corrupt_in_read, "flip a bit of the n-th Read Memory reply on the line");
   app.add_option("--hangup-in-erase", faults.hangup_in_erase, "close the pty (an unplugged adapter) during the n-th erase, then exit");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return softgrasp::tool::parse_exit("softgrasp-sim-bootloader", app, e);  // CLI11_PARSE returned CLI11's codes (109 for an unknown option)
+  }
 
   SimConfig cfg;
   try {

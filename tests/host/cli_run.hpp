@@ -40,10 +40,10 @@ inline std::string write_file(const std::string& name, const std::string& text) 
   return path_of(name);
 }
 
-// Runs `softgrasp ARGS` (ARGS as a shell would split them).
-inline Run run(const std::string& args) {
+// Runs a shell command line, its output captured.
+inline Run run_shell(const std::string& command_line) {
   const std::string out = path_of("stdout"), err = path_of("stderr");
-  const std::string cmd = std::string(SOFTGRASP_BIN) + " " + args + " >" + out + " 2>" + err;
+  const std::string cmd = command_line + " >" + out + " 2>" + err;
   const int st = std::system(cmd.c_str());
   Run r;
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
@@ -51,3 +51,6 @@ inline Run run(const std::string& args) {
   r.err = slurp(err);
   return r;
 }
+
+// Runs `softgrasp ARGS` (ARGS as a shell would split them).
+inline Run run(const std::string& args) { return run_shell(std::string(SOFTGRASP_BIN) + " " + args); }

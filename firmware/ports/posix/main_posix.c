@@ -1,9 +1,10 @@
 /* main_posix.c - the hand firmware as a Linux process.
- *   softgrasp_fw_posix --can SELF_SOCK PEER_SOCK [--ptys] [--ticks N]
+ *   softgrasp_fw_posix [--can SELF_SOCK PEER_SOCK] [--ptys] [--ticks N] [--help] [--version]
  * CAN: SLCAN datagrams on Unix sockets (can_transport.h). --ptys opens one pseudo-terminal per
  * finger's servo bus and prints "servo<f> <path>" lines. The loop runs the 1 kHz tick on
  * CLOCK_MONOTONIC absolute deadlines, draining the descriptors before each tick; --ticks N
- * stops after N ticks (0 = forever). Exit status 0, or 2 on bad arguments / set-up errors.
+ * stops after N ticks (0 = forever). Exit status 0 (also for --help and --version), or 2 on bad
+ * arguments (named) and set-up errors.
  */
 #include <errno.h>
 #include <poll.h>
@@ -17,6 +18,7 @@
 #include "port_bounds.h"
 #include "port_posix.h"
 #include "softgrasp_fw/hand.h"
+#include "softgrasp/common/version.h" /* --version: the host build's generated version_info.c */
 
 static uint32_t ms_since(const struct timespec *t0) {
   struct timespec t;
@@ -24,8 +26,23 @@ static uint32_t ms_since(const struct timespec *t0) {
   return (uint32_t)((t.tv_sec - t0->tv_sec) * 1000 + (t.tv_nsec - t0->tv_nsec) / 1000000);
 }
 
-static void usage(void) {
-  fprintf(stderr, "usage: softgrasp_fw_posix --can SELF_SOCK PEER_SOCK [--ptys] [--ticks N]\n");
+static void usage(FILE *to) {
+  fprintf(to,
+          "softgrasp_fw_posix: the hand firmware as a Linux process (the POSIX port of firmware/core)\n"
+          "Usage: softgrasp_fw_posix [OPTIONS]\n\n"
+          "Options:\n"
+          "  -h,--help                   print this help and exit\n"
+          "  --version                   print the program's version and git commit, and exit\n"
+          "  --can SELF_SOCK PEER_SOCK   the CAN bus: SLCAN datagrams on these Unix sockets (default: no CAN)\n"
+          "  --ptys                      open one pseudo-terminal per finger's servo bus; prints \"servo<f> <path>\"\n"
+          "  --ticks N                   stop after N 1 kHz ticks (default 0: run until killed)\n\n"
+          "Exit codes: 0 done, 2 bad arguments or a set-up error.\n");
+}
+
+/* One argument error: its message naming the argument, exit 2 (the grammar of every softgrasp program). */
+static int bad_argument(const char *what, const char *arg) {
+  fprintf(stderr, "softgrasp_fw_posix: %s '%s' (see --help)\n", what, arg);
+  return 2;
 }
 
 int main(int argc, char **argv) {
@@ -33,10 +50,26 @@ int main(int argc, char **argv) {
   bool ptys = false;
   unsigned long ticks = 0;
   for (int i = 1; i < argc; ++i) {
-    if (!strcmp(argv[i], "--can") && i + 2 < argc) { self = argv[++i]; peer = argv[++i]; }
+    if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) { usage(stdout); return 0; }
+    else if (!strcmp(argv[i], "--version")) {
+      printf("softgrasp_fw_posix %s (commit %s)\n", softgrasp_version, softgrasp_commit);
+      return 0;
+    }
+    else if (!strcmp(argv[i], "--can")) {
+      if (i + 2 >= argc) return bad_argument("--can needs two socket paths, SELF_SOCK PEER_SOCK, after", argv[i]);
+      self = argv[++i];
+      peer = argv[++i];
+    }
     else if (!strcmp(argv[i], "--ptys")) ptys = true;
-    else if (!strcmp(argv[i], "--ticks") && i + 1 < argc) ticks = strtoul(argv[++i], NULL, 10);
-    else { usage(); return 2; }
+    else if (!strcmp(argv[i], "--ticks")) {
+      if (i + 1 >= argc) return bad_argument("--ticks needs a count after", argv[i]);
+      char *end = NULL;
+      errno = 0;
+      ticks = strtoul(argv[++i], &end, 10);
+      if (errno != 0 || end == argv[i] || *end != '\0' || argv[i][0] == '-')
+        return bad_argument("--ticks: not a tick count (a whole number >= 0):", argv[i]);
+    }
+    else return bad_argument("unknown argument", argv[i]);
   }
   sg_posix_port_t *port = sg_posix_port();
   if (self) {

@@ -1,5 +1,5 @@
 // softgrasp run PLAN.json [--lcm-url URL] [--timeout S] [--object-position X,Y,Z] [--object-quat
-// W,X,Y,Z] [--target penetration|force] [--force-scale K] [--fingertip-radius M|plan]
+// W,X,Y,Z] [--target penetration|force] [--force-scale K] [--fingertip-radius-m M|plan]
 // [--gains KPG,KDG,KPP,KDP] [--hold S] [--hold-mode force|lock] ...: execute a grasp plan on the hand over LCM through
 // softgrasp-bridge (host/softgrasp/comm/plan_runner.hpp), with a live table of planned versus
 // measured normal force per finger. Exit 0 the plan was executed, 1 the hand faulted, refused
@@ -11,7 +11,10 @@
 #include <cstdio>
 #include <iostream>
 
+#include <iterator>
+
 #include "command.hpp"
+#include "softgrasp/comm/hand_frame.hpp"
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
 #include "softgrasp/comm/plan_message.hpp"
@@ -52,7 +55,8 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
   using namespace softgrasp;
   struct Args {
     std::string lcm_url = channels::kDefaultUrl, target = "penetration", hold_mode = "force";
-    std::vector<double> position{0.0, 0.0, 0.09}, quat{1.0, 0.0, 0.0, 0.0}, gains;
+    std::vector<double> position{std::begin(hand_frame::kDefaultObjectPosition_m), std::end(hand_frame::kDefaultObjectPosition_m)},
+        quat{1.0, 0.0, 0.0, 0.0}, gains;
     std::string fingertip_radius = "0";
     double timeout_s = 30, hold_s = 2, approach_s = 2, contact_s = 5, force_limit_N = 0, hand_timeout_s = 2, force_scale = 1;
     bool tare = false;
@@ -65,7 +69,7 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
   p->add_option("PLAN", *c.file, "plan written by softgrasp plan --out (format softgrasp-plan/1)")->required();
   p->add_option("--lcm-url", a->lcm_url, "LCM provider (default udpm://239.255.76.67:7667?ttl=0)");
   p->add_option("--timeout", a->timeout_s, "give up (exit 1) after this many seconds in all (default 30)")->check(CLI::PositiveNumber);
-  p->add_option("--object-position", a->position, "object centre in the hand frame, X,Y,Z [m] (default 0,0,0.09)")
+  p->add_option("--object-position", a->position, "object centre in the hand frame, X,Y,Z [m] (softgrasp-hil prints the pose it uses)")
       ->delimiter(',')->expected(3);
   p->add_option("--object-quat", a->quat, "object orientation in the hand frame, unit quaternion W,X,Y,Z (default 1,0,0,0; softgrasp-hil prints the one it places the object at)")
       ->delimiter(',')->expected(4);
@@ -73,7 +77,7 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
   p->add_option("--force-scale", a->force_scale, "with --target force: command the plan's forces x this (default 1: a plan of preloads for the hand's model is "
                 "commanded as it is)")
       ->check(CLI::Range(0.1, 10.0));
-  p->add_option("--fingertip-radius", a->fingertip_radius,
+  p->add_option("--fingertip-radius-m", a->fingertip_radius,
                 "the hand positions its fingertip centre: send each contact point moved out by this radius [m], or 'plan' for the plan's "
                 "fingertip (default 0: the points as planned)");
   p->add_option("--gains", a->gains, "finger gains sent with every command KP_GRASP,KD_GRASP,KP_POS,KD_POS [N/m, N s/m] (default: the hand's own)")
@@ -84,7 +88,7 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
                 "settled at the target: a spring of Kp_pos along the push direction)");
   p->add_option("--approach", a->approach_s, "longest approach before grasping [s] (default 2)")->check(CLI::NonNegativeNumber);
   p->add_option("--contact-timeout", a->contact_s, "seconds of GRASP allowed to reach the planned forces (default 5)")->check(CLI::PositiveNumber);
-  p->add_option("--force-limit", a->force_limit_N, "normal force limit per finger [N] (default: the plan's damage limits)")->check(CLI::NonNegativeNumber);
+  p->add_option("--force-limit-N", a->force_limit_N, "normal force limit per finger [N] (default: the plan's damage limits)")->check(CLI::NonNegativeNumber);
   p->add_option("--hand-timeout", a->hand_timeout_s, "seconds without hand status before the run fails (default 2)")->check(CLI::PositiveNumber);
   p->add_flag("--tare", a->tare, "re-tare the fingertip F/T sensors before the approach");
   c.run = [a, file = c.file]() {
@@ -105,13 +109,13 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
     if (a->fingertip_radius == "plan") {
       const EvalSetup setup = read_eval_input(eval_input_of(load_document(*file)));
       if (!(std::isfinite(setup.fingertip.radius_m) && setup.fingertip.radius_m > 0))
-        throw InputError("--fingertip-radius", "the plan " + *file + " names no fingertip radius: give it in metres");
+        throw InputError("--fingertip-radius-m", "the plan " + *file + " names no fingertip radius: give it in metres");
       opt.fingertip_radius_m = setup.fingertip.radius_m;
     } else {
       char* end = nullptr;
       const double r = std::strtod(a->fingertip_radius.c_str(), &end);
       if (end == a->fingertip_radius.c_str() || *end || !std::isfinite(r) || r < 0 || r > 0.1)
-        throw InputError("--fingertip-radius", "expected a radius in metres (0 .. 0.1) or 'plan', got '" + a->fingertip_radius + "'");
+        throw InputError("--fingertip-radius-m", "expected a radius in metres (0 .. 0.1) or 'plan', got '" + a->fingertip_radius + "'");
       opt.fingertip_radius_m = r;
     }
     if (a->gains.size() == 4) {

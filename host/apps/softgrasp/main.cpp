@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../tool_main.hpp"
 #include "command.hpp"
 #include "softgrasp/common/error.hpp"
 
@@ -64,6 +65,7 @@ void print(const std::string& text) {
 int main(int argc, char** argv) {
   using namespace softgrasp::cli;
   CLI::App app{"softgrasp: optimal grasps of compliant objects"};
+  softgrasp::tool::prepare_app(app, "softgrasp");
   app.require_subcommand(1);
   std::vector<Command> commands;
 #define SOFTGRASP_COMMAND(name) commands.push_back(add_##name##_command(app));
@@ -71,6 +73,14 @@ int main(int argc, char** argv) {
 #undef SOFTGRASP_COMMAND
 
   // CLI11 reports an unknown first word only as "A subcommand is required": name it instead.
+  // ... and an unknown option before any command only as that too.
+  if (argc > 1 && argv[1][0] == '-') {
+    const std::string opt = argv[1];
+    if (opt != "-h" && opt != "--help" && opt != "--version") {
+      std::cerr << "softgrasp: unknown option '" << opt << "' (the options are -h/--help and --version; a command comes first: see --help)\n";
+      return kExitBadInput;
+    }
+  }
   if (argc > 1 && argv[1][0] != '-') {
     const std::string cmd = argv[1];
     std::string names;
@@ -86,13 +96,8 @@ int main(int argc, char** argv) {
   }
   try {
     app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return kExitBadInput;
+  } catch (const CLI::ParseError& e) {  // --help and --version: 0; anything else: 2
+    return softgrasp::tool::parse_exit("softgrasp", app, e);
   }
 
   for (const Command& c : commands) {

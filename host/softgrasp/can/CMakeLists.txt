@@ -11,7 +11,7 @@ target_link_libraries(softgrasp_can PUBLIC softgrasp_serial Threads::Threads)
 
 foreach(tool canhub candump canplayer)
   add_executable(softgrasp-${tool} ${CMAKE_SOURCE_DIR}/host/apps/softgrasp_${tool}.cpp)
-  target_link_libraries(softgrasp-${tool} PRIVATE softgrasp_can CLI11::CLI11)
+  target_link_libraries(softgrasp-${tool} PRIVATE softgrasp_can softgrasp_version CLI11::CLI11)
   set_target_properties(softgrasp-${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 endforeach()
 

@@ -8,6 +8,7 @@
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/io/format.hpp"
+#include "softgrasp/io/build_info.hpp"
 
 namespace softgrasp {
 namespace {
@@ -20,6 +21,7 @@ std::string pm(const ParamEstimate& p) {
 nlohmann::json base_block(const std::string& kind, const FitProvenance& p) {
   nlohmann::json j;
   j["format"] = "softgrasp-fit/1";
+  j["softgrasp"] = build_info_json();
   j["kind"] = kind;
   j["data"] = {{"file", p.data_file}, {"rows", p.rows}, {"columns", p.columns}};
   if (!p.command.empty()) j["command"] = p.command;

@@ -10,9 +10,9 @@ target_link_libraries(softgrasp_flash PUBLIC softgrasp_serial)
 # The progress bar's one source file (also in softgrasp_core) compiled in, so that the tool does
 # not pull in the numerics library.
 add_executable(softgrasp-flash ${CMAKE_SOURCE_DIR}/host/apps/softgrasp_flash.cpp ${CMAKE_SOURCE_DIR}/host/softgrasp/common/progress_bar.cpp)
-target_link_libraries(softgrasp-flash PRIVATE softgrasp_flash CLI11::CLI11)
+target_link_libraries(softgrasp-flash PRIVATE softgrasp_flash softgrasp_version CLI11::CLI11)
 add_executable(softgrasp-sim-bootloader ${CMAKE_SOURCE_DIR}/host/apps/softgrasp_sim_bootloader.cpp)
-target_link_libraries(softgrasp-sim-bootloader PRIVATE softgrasp_flash CLI11::CLI11)
+target_link_libraries(softgrasp-sim-bootloader PRIVATE softgrasp_flash softgrasp_version CLI11::CLI11)
 set_target_properties(softgrasp-flash softgrasp-sim-bootloader PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 set(SOFTGRASP_MODULE_LIBS ${SOFTGRASP_MODULE_LIBS} softgrasp_flash PARENT_SCOPE)

@@ -466,7 +466,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
         return std::string(b);
       };
       plant.start({bin + "/softgrasp-plant", "--servo", servo[0], servo[1], servo[2], "--can", "sim:" + bus, "--can-dir", can_dir, "--plan", hp.path,
-                   "--object-position", d(p.x()), d(p.y()), d(p.z()), "--object-quat", d(q.w()), d(q.x()), d(q.y()), d(q.z()), "--lcm-url",
+                   "--object-position", d(p.x()) + "," + d(p.y()) + "," + d(p.z()), "--object-quat", d(q.w()) + "," + d(q.x()) + "," + d(q.y()) + "," + d(q.z()), "--lcm-url",
                    cfg.lcm_url, "--report", res.dir + "/plant.json", "--seed", std::to_string(cfg.seed)},
                   res.dir + "/plant.out", res.dir + "/plant.err", "softgrasp-plant");
       if (!plant.wait_for_line("softgrasp-plant ready", 20.0))

@@ -20,6 +20,7 @@
 #include "softgrasp/load_test_event_t.hpp"
 extern "C" {
 #include "softgrasp_fw/hand_protocol.h"
+#include "softgrasp/io/build_info.hpp"
 }
 
 namespace softgrasp::hil {
@@ -192,6 +193,7 @@ void write_scenario_json(const ScenarioResult& r) { write_text_atomically(r.dir 
 nlohmann::json hil_report_json(const std::vector<ScenarioResult>& results, const HilPlan& plan, const std::string& target) {
   nlohmann::json j;
   j["format"] = kHilFormat;
+  j["softgrasp"] = build_info_json();
   j["target"] = target;
   j["plan"] = plan.path;
   const Eigen::Quaterniond& q = plan.placement.R_HO;

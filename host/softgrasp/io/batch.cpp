@@ -9,6 +9,7 @@
 #include "softgrasp/io/plan_input.hpp"
 #include "softgrasp/io/plan_report.hpp"
 #include "softgrasp/io/plausibility.hpp"
+#include "softgrasp/io/build_info.hpp"
 
 namespace softgrasp {
 
@@ -83,6 +84,7 @@ nlohmann::json run_batch_job(const BatchJob& job) {
   const nlohmann::json full = plan_json(setup, plan);
   nlohmann::json line;
   line["job"] = job.job;
+  line["softgrasp"] = build_info_json();
   line["object"] = job.object_label;
   line["load_set"] = job.load_set_label;
   line["found"] = plan.found;

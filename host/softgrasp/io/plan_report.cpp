@@ -10,6 +10,7 @@
 #include "softgrasp/io/format.hpp"
 #include "softgrasp/io/hand_input.hpp"
 #include "softgrasp/io/report.hpp"
+#include "softgrasp/io/build_info.hpp"
 
 namespace softgrasp {
 namespace {
@@ -123,6 +124,7 @@ nlohmann::json plan_json(const PlanSetup& setup, const Plan& plan) {
   }
   nlohmann::json j = plan.found || !plan.points.empty() ? evaluation_json(es, plan.evaluation, hv) : nlohmann::json::object();
   j["format"] = kPlanFormat;
+  j["softgrasp"] = build_info_json();
   j["method"] = to_string(plan.method);
   j["objective"] = objective_word(setup);
   // The criterion the plan was chosen by (stiffness, preload, linf, l2); its forces (quality,

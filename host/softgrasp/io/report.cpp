@@ -11,6 +11,7 @@
 #include "softgrasp/io/hand_input.hpp"
 #include "softgrasp/io/presets.hpp"
 #include "softgrasp/synthesis/planner.hpp"
+#include "softgrasp/io/build_info.hpp"
 
 namespace softgrasp {
 namespace {
@@ -85,6 +86,7 @@ nlohmann::json hold_json(const EvalSetup& setup, const HoldView& hold) {
 
 nlohmann::json evaluation_json(const EvalSetup& setup, const GraspEvaluation& ev, const HoldView& hold) {
   nlohmann::json j;
+  j["softgrasp"] = build_info_json();
   j["feasible"] = ev.feasible;
   j["criterion"] = to_string(ev.criterion);
   j["quality"] = json_number(ev.quality);

@@ -153,7 +153,7 @@ static int chain_in_netns(const std::string& dir, std::vector<std::string> hub_f
     std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g", kOffset[0], kOffset[1], kOffset[2]);
     run_args.insert(run_args.end(), {"--object-position", b});
     std::snprintf(b, sizeof b, "%.17g,%.17g,%.17g,%.17g", kQuat[0], kQuat[1], kQuat[2], kQuat[3]);
-    run_args.insert(run_args.end(), {"--object-quat", b, "--target", "force", "--force-scale", "2", "--fingertip-radius", "0.01",
+    run_args.insert(run_args.end(), {"--object-quat", b, "--target", "force", "--force-scale", "2", "--fingertip-radius-m", "0.01",
                                      "--gains", "210,13,2100,11"});
   }
   if (!run.start(run_args, "run")) return bad("cannot start softgrasp run");
@@ -432,10 +432,10 @@ static void bad_command_lines_exit_2_naming_what_is_wrong(void** state) {
   assert_true(err.find("--object-quat") != std::string::npos);
   assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--force-scale", "2"}, "e10", &err), 2);
   assert_true(err.find("--target force") != std::string::npos);
-  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius", "-1"}, "e11", &err), 2);
-  assert_true(err.find("--fingertip-radius") != std::string::npos);
-  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius", "plan"}, "e12", &err), 2);  // kPlan has no input
-  assert_true(err.find("--fingertip-radius") != std::string::npos || err.find("input") != std::string::npos);
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius-m", "-1"}, "e11", &err), 2);
+  assert_true(err.find("--fingertip-radius-m") != std::string::npos);
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius-m", "plan"}, "e12", &err), 2);  // kPlan has no input
+  assert_true(err.find("--fingertip-radius-m") != std::string::npos || err.find("input") != std::string::npos);
   assert_int_equal(run_cmd({bin, "run", scratch() + "/plan.json", "--lcm-url", "memq://", "--hand-timeout", "0.3"}, "e8", &err), 1);
   assert_true(err.find("no hand") != std::string::npos);
 }
