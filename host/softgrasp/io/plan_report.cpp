@@ -221,7 +221,9 @@ std::string plan_table(const PlanSetup& setup, const Plan& plan) {
   o << "plan       " << pr.k << " contacts on " << pr.object.name << ", method " << to_string(plan.method) << ", "
     << pr.loads.size() << " loads, criterion " << objective_word(setup) << ", mu " << pr.mu << "\n";
   if (!plan.found) {
-    o << "result     no feasible, stable grasp found: " << plan.message << "\n";
+    // The planner's own "no feasible grasp: <why>" says it; other messages need the preface.
+    o << "result     " << (plan.message.rfind("no feasible grasp", 0) == 0 ? "" : "no feasible, stable grasp found: ") << plan.message
+      << "\n";
     return o.str();
   }
   o << "\ncontact  surface (eta, omega) rad   point_m                     push_dir                planned_fn_N  setpoint_m   limit_N   peak_fn_N\n";

@@ -11,6 +11,7 @@
 #include "softgrasp/grasp/grasp_stiffness.hpp"
 #include "softgrasp/synthesis/exhaustive_search.hpp"
 #include "softgrasp/synthesis/layout_value.hpp"
+#include "softgrasp/synthesis/no_grasp_reason.hpp"
 #include "softgrasp/synthesis/surface_chart.hpp"
 
 namespace softgrasp {
@@ -307,7 +308,12 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
     plan.message = preload && !finals.empty()
                        ? "no executable preload: no layout holds every load stuck at one set of setpoints within the friction "
                          "safety factor and the damage limit"
-                       : "no feasible grasp: no contact layout of the discrete search resists every load within friction and the damage limit";
+                       : "no feasible grasp: " +
+                             explain_no_grasp(pr,
+                                              options.method == PlanMethod::kExhaustive ? options.exhaustive_nodes
+                                              : options.coarse_nodes > 0                ? options.coarse_nodes
+                                                                                        : auto_coarse_nodes(k_free),
+                                              options);
     plan.seconds = seconds_since(t0);
     return plan;
   }
@@ -338,7 +344,14 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
     judge_hold(pr, default_setpoints_N(plan.evaluation, static_cast<size_t>(pr.k)), plan);
     plan.stability = assess_stability(plan.model, plan.evaluation);
     plan.found = plan.evaluation.feasible && (!plan.stability.evaluated || plan.stability.stable);
-    if (!plan.evaluation.feasible) plan.message = "the best layout is not feasible under the exact evaluation";
+    if (!plan.evaluation.feasible) {
+      plan.message = "the best layout is not feasible under the exact evaluation";
+      for (const LoadResult& l : plan.evaluation.loads)
+        if (!l.feasible && !l.reason.empty()) {
+          plan.message += ": under load " + l.label + " " + l.reason;
+          break;
+        }
+    }
     else if (!plan.found) plan.message = "the best layout is not stable (its grasp stiffness is not positive definite)";
   }
   plan.seconds = seconds_since(t0);

@@ -83,6 +83,8 @@ static void one_contact_cannot_hold_weight_in_every_orientation(void** /*state*/
   const Plan plan = plan_grasp(apple_problem(1, 26), PlanOptions{});
   assert_false(plan.found);
   assert_true(plan.message.find("no feasible grasp") != std::string::npos);
+  // ... and why: no friction makes one contact hold a load pulling it off (no_grasp_reason).
+  SG_ASSERT_TRUE_MSG(plan.message.find("no force closure") != std::string::npos, "%s", plan.message.c_str());
 }
 
 static void penetration_setpoint_inverts_hertz(void** /*state*/) {
