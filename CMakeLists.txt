@@ -55,3 +55,18 @@ if(SOFTGRASP_FIRMWARE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists
 endif()
 enable_testing()
 add_subdirectory(tests)
+
+# make install PREFIX=...: the programs, the plot script they run, the examples (documents,
+# meshes, fit data) and the docs.
+include(GNUInstallDirs)
+set(SOFTGRASP_PROGRAMS softgrasp softgrasp-bridge softgrasp-candump softgrasp-canhub softgrasp-canplayer softgrasp-flash
+    softgrasp-hil softgrasp-plant softgrasp-shapes softgrasp-sim-bootloader)
+if(TARGET softgrasp_fw_posix)
+  list(APPEND SOFTGRASP_PROGRAMS softgrasp_fw_posix)
+endif()
+install(TARGETS ${SOFTGRASP_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS tools/plot_csv.py DESTINATION ${CMAKE_INSTALL_DATADIR}/softgrasp/tools)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softgrasp/examples)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES firmware/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME firmware.md)
+install(FILES lcm_types/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME lcm_types.md)

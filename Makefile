@@ -1,7 +1,7 @@
 # softgrasp: the entry point. Quick start on a fresh Debian 12 machine (as root):
 #   make demo     # plan the optimal 3-finger grasp of the apple preset, write its view
 #   make test     # build everything and run every suite
-# Other targets: deps, build, firmware, fuzz, bench, bench-methods, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
+# Other targets: deps, build, install (PREFIX=...), firmware, fuzz, bench, bench-methods, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
 
 SHELL := /bin/bash
 JOBS  ?= $(shell nproc)
@@ -15,7 +15,7 @@ CMAKE_FLAGS += -DCMAKE_BUILD_TYPE=Release
 endif
 SOFTGRASP := $(BUILD)/bin/softgrasp
 
-.PHONY: all deps build firmware fuzz test demo bench bench-methods clean help flash hil
+.PHONY: all deps build firmware fuzz test demo bench bench-methods clean help flash hil install
 
 all: build
 
@@ -48,6 +48,12 @@ CLI_FUZZ_SEED ?= 1
 fuzz: build
 	@$(MAKE) --no-print-directory -f firmware/fuzz/fuzz.mk SRC=. OUT=$(BUILD)/fuzz SECONDS=$(FUZZ_SECONDS) run coverage
 	/usr/bin/python3 tools/cli_fuzz.py --bin $(SOFTGRASP) --seconds $(CLI_FUZZ_SECONDS) --seed $(CLI_FUZZ_SEED) --keep $(BUILD)/fuzz/cli-defects
+
+# The programs, the plot script, the examples and the docs under PREFIX (bin/, share/softgrasp/,
+# share/doc/softgrasp/): make install PREFIX=/opt/softgrasp (default /usr/local).
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 # (firmware after build, not beside it: under -j both would write $(BUILD)/firmware at once)
 test: build

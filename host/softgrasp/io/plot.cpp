@@ -20,9 +20,19 @@ namespace {
 // PATH does not see it; shared/reference/test-environment.md).
 constexpr const char* kPython = "/usr/bin/python3";
 
+// The plot script: $SOFTGRASP_TOOLS_DIR, else an installed tree's (PREFIX/bin/../share/softgrasp/
+// tools, `make install`), else this source tree's (the build's SOFTGRASP_TOOLS_DIR).
 std::string tools_dir() {
   const char* env = std::getenv("SOFTGRASP_TOOLS_DIR");
   if (env && *env) return env;
+  char exe[4096];
+  const ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<size_t>(n));
+    dir = dir.substr(0, dir.find_last_of('/'));
+    const std::string installed = dir + "/../share/softgrasp/tools";
+    if (access((installed + "/plot_csv.py").c_str(), R_OK) == 0) return installed;
+  }
 #ifdef SOFTGRASP_TOOLS_DIR
   return SOFTGRASP_TOOLS_DIR;
 #else
