@@ -64,11 +64,23 @@ void ProgressBar::finish() {
   finished_ = true;
 }
 
+void ProgressBar::set_note(const std::string& note) {
+  if (!active_) return;
+  std::lock_guard<std::mutex> lock(draw_mutex_);
+  note_ = note;
+}
+
+void ProgressBar::redraw() {
+  if (!active_) return;
+  std::lock_guard<std::mutex> lock(draw_mutex_);
+  if (!finished_) draw(false);
+}
+
 void ProgressBar::draw(bool final_line) {
   const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
   const double frac = static_cast<double>(std::min(done_.load(std::memory_order_relaxed), total_)) /
                       static_cast<double>(total_);
-  const std::string line = format_line(label_, frac, elapsed, 30);
+  const std::string line = format_line(label_, frac, elapsed, 30) + (note_.empty() ? "" : "  " + note_);
   std::fprintf(stderr, "\r%s\033[K%s", line.c_str(), final_line ? "\n" : "");
   std::fflush(stderr);
 }

@@ -7,6 +7,8 @@
 // Thread-safe: add() may be called from any number of threads; the work counter is atomic and
 // the redraw is guarded by a mutex taken with try_lock, so a thread never waits for another's
 // redraw. The ETA is the elapsed time times (total - done) / done (uniform rate assumption).
+// One bar per phase of a long command (plan: the discrete search, then "local optimisations
+// n/m, best so far"), so no phase runs silent behind a bar that already said 100 %.
 
 #include <atomic>
 #include <chrono>
@@ -29,6 +31,10 @@ class ProgressBar {
   void add(std::uint64_t units);
   /// Draws 100 % and ends the line (once; idempotent).
   void finish();
+  /// Text after the bar ("best 2.589 N"), shown from the next redraw on.
+  void set_note(const std::string& note);
+  /// Redraws now (a step of coarse work, e.g. one local optimisation of several, is worth a line).
+  void redraw();
 
   bool active() const { return active_; }
   std::uint64_t done_units() const { return done_.load(std::memory_order_relaxed); }
@@ -41,6 +47,7 @@ class ProgressBar {
 
   using Clock = std::chrono::steady_clock;
   std::string label_;
+  std::string note_;  // guarded by draw_mutex_
   std::uint64_t total_;
   bool active_;
   std::atomic<std::uint64_t> done_{0};

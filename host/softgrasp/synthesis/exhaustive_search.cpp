@@ -828,7 +828,7 @@ PassResult run_pass(const Setup& s, Shared& shared, int limit, int nthreads, con
   if (s.single_class)
     for (size_t pos = 0; pos < outer; ++pos)
       weight[pos] = static_cast<std::uint64_t>(std::max(1.0, binomial(static_cast<int>(outer - 1 - pos), s.m - 1)));
-  ProgressBar bar("exhaustive", std::accumulate(weight.begin(), weight.end(), std::uint64_t{0}),
+  ProgressBar bar(progress_options ? progress_options->progress_label : "exhaustive", std::accumulate(weight.begin(), weight.end(), std::uint64_t{0}),
                   progress_options && !progress_options->quiet);
   std::atomic<size_t> next{0};
   std::vector<std::unique_ptr<Worker>> workers;

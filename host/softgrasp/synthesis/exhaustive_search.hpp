@@ -71,6 +71,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "softgrasp/synthesis/surface_sampling.hpp"
@@ -92,6 +93,7 @@ struct ExhaustiveOptions {
   int keep_best = 5;           ///< distinct grasps kept (>= 1)
   int threads = 0;             ///< 0: std::thread::hardware_concurrency()
   bool quiet = false;          ///< no progress bar (it is drawn only on a terminal anyway)
+  std::string progress_label = "exhaustive";  ///< the bar's label (the planner names its phase)
   EvalOptions eval;            ///< solver settings; compute_margin is ignored (off)
 };
 

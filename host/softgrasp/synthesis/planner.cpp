@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
+#include "softgrasp/common/progress_bar.hpp"
 #include "softgrasp/contact/hertz.hpp"
 #include "softgrasp/contact/material.hpp"
 #include "softgrasp/grasp/grasp_stiffness.hpp"
@@ -91,6 +93,8 @@ ExhaustiveResult discrete_search(const SynthesisProblem& pr, int n, int keep, co
   eo.keep_best = keep;
   eo.threads = options.threads;
   eo.quiet = options.quiet;
+  eo.progress_label = options.method == PlanMethod::kExhaustive ? "exhaustive search (" + std::to_string(n) + " nodes)"
+                                                                 : "discrete search for starts (" + std::to_string(n) + " nodes)";
   return exhaustive_search(pr, eo);
 }
 
@@ -177,9 +181,11 @@ void plan_preload(const SynthesisProblem& pr, const std::vector<std::vector<Surf
   po.continuous = options.continuous;
   po.move_contacts = move;
   std::vector<std::vector<SurfacePoint>> done;
+  ProgressBar bar("preload synthesis (one set of setpoints)", layouts.size(), !options.quiet);
   for (const auto& l : layouts) {
     bool seen = false;
     for (const auto& d : done) seen = seen || same_layout(l, d);
+    bar.add(1);
     if (seen) continue;
     done.push_back(l);
     plan.preload_optima.push_back(optimise_preload(pr, l, po));
@@ -187,7 +193,14 @@ void plan_preload(const SynthesisProblem& pr, const std::vector<std::vector<Surf
     if (c.executable && (plan.preload_winner < 0 ||
                          c.value_N < plan.preload_optima[static_cast<size_t>(plan.preload_winner)].result.value_N))
       plan.preload_winner = static_cast<int>(plan.preload_optima.size()) - 1;
+    if (plan.preload_winner >= 0) {
+      char note[64];
+      std::snprintf(note, sizeof note, "best %.5g N", plan.preload_optima[static_cast<size_t>(plan.preload_winner)].result.value_N);
+      bar.set_note(note);
+    }
+    bar.redraw();
   }
+  bar.finish();
   plan.points.clear();
   if (plan.preload_winner >= 0) plan.points = plan.preload_optima[static_cast<size_t>(plan.preload_winner)].result.points;
 }
@@ -230,6 +243,17 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
     plan.discrete_nodes = static_cast<int>(coarse.nodes.points.size());
     plan.discrete_subsets = static_cast<long long>(coarse.counters.subsets_enumerated);
     if (coarse.feasible) plan.seed_quality = coarse.best.front().quality;
+    // Phase 2's bar: n of m starts and the best value so far (Ipopt runs for seconds each).
+    ProgressBar bar("local optimisations (" + std::string(to_string(options.method)) + ")", coarse.best.size(), !options.quiet);
+    double best_so_far = kInf;
+    const auto step = [&](double q, const char* unit) {
+      if (q < best_so_far) best_so_far = q;
+      char note[64];
+      std::snprintf(note, sizeof note, "%zu/%zu, best %.5g %s", plan.local_optima.size(), coarse.best.size(), best_so_far, unit);
+      bar.set_note(std::isfinite(best_so_far) ? note : "");
+      bar.add(1);
+      bar.redraw();
+    };
     for (const ExhaustiveGrasp& c : coarse.best) {
       if (options.objective == PlanObjective::kStiffness) {
         LocalOptimum lo;
@@ -241,6 +265,7 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
         plan.local_optima.push_back(lo);
         plan.local_quality.push_back(cost);
         finals.push_back(lo.points);
+        step(cost, "m/N");
         continue;
       }
       const auto t_start = std::chrono::steady_clock::now();
@@ -261,7 +286,9 @@ Plan plan_grasp(const SynthesisProblem& pr, const PlanOptions& options) {
       plan.local_optima.push_back(lo);
       plan.local_quality.push_back(q);
       finals.push_back(lo.points);
+      step(q, "N");
     }
+    bar.finish();
     for (size_t s = 0; s < plan.local_quality.size(); ++s)
       if (std::isfinite(plan.local_quality[s]) &&
           (plan.winner < 0 || plan.local_quality[s] < plan.local_quality[static_cast<size_t>(plan.winner)]))

@@ -84,6 +84,28 @@ static void stiffness_is_a_named_criterion_with_its_warnings(void** /*state*/) {
   SG_ASSERT_TRUE_MSG(j.at("warnings").dump().find("damage margin only") != std::string::npos, "%s", j.at("warnings").dump().c_str());
 }
 
+// Issue 18 item 5: plan's progress said "exhaustive" 100 % in a second and then nothing while
+// Ipopt ran. Under a terminal (script(1) gives it one) each phase has its bar: the discrete search,
+// the local optimisations with n/m and the best value so far (the JSON's best start), the preload
+// synthesis; without a terminal stderr stays empty.
+static void progress_has_a_bar_per_phase(void** /*state*/) {
+  const std::string doc = std::string(SOFTGRASP_EXAMPLES) + "/apple_plan.yaml";
+  const Run tty = run_shell("script -q -e -c \"" + std::string(SOFTGRASP_BIN) + " plan --starts 2 " + doc + " >/dev/null\" /dev/null");
+  SG_ASSERT_TRUE_MSG(tty.code == 0, "exit %d: %s", tty.code, tty.err.c_str());
+  const std::string& t = tty.out;
+  const size_t a = t.find("discrete search for starts"), b = t.find("local optimisations (continuous)"), c = t.find("preload synthesis");
+  SG_ASSERT_TRUE_MSG(a != std::string::npos && b != std::string::npos && c != std::string::npos && a < b && b < c, "%s", t.c_str());
+  const Run j = run("plan --starts 2 --json " + doc);
+  const nlohmann::json plan = nlohmann::json::parse(j.out);
+  double best = 1e300;
+  for (const auto& lo : plan.at("local_optima")) best = std::min(best, lo.at("quality").get<double>());
+  char want[64];
+  std::snprintf(want, sizeof want, "2/2, best %.5g N", best);
+  SG_ASSERT_TRUE_MSG(t.find(want) != std::string::npos, "no '%s' in %s", want, t.c_str());
+  const Run quiet = run("plan --starts 2 " + doc);
+  SG_ASSERT_TRUE_MSG(quiet.code == 0 && quiet.err.empty(), "stderr without a terminal: %s", quiet.err.c_str());
+}
+
 static void criterion_flag_overrides(void** /*state*/) {
   const Run r = run("eval --json --criterion l2 " + write_file("two.yaml", kTwoFingers));
   assert_int_equal(r.code, 0);
@@ -424,6 +446,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(eval_json_contract),
       cmocka_unit_test(criterion_flag_overrides),
+      cmocka_unit_test(progress_has_a_bar_per_phase),
       cmocka_unit_test(stiffness_is_a_named_criterion_with_its_warnings),
       cmocka_unit_test(infeasible_exits_1),
       cmocka_unit_test(table_output_by_default),
