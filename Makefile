@@ -92,6 +92,8 @@ bench: build
 	@echo
 	$(BUILD)/bench/bench_sim examples/sim_proposal_llr.yaml
 	@echo
+	$(BUILD)/bench/bench_sim_accuracy examples/sim_proposal_llr.yaml 5 $(SOFTGRASP)
+	@echo
 	$(BUILD)/bench/bench_plant
 	@echo
 	$(BUILD)/bench/bench_wakeup 10

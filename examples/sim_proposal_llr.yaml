@@ -34,4 +34,6 @@ controller:
 gravity_m_s2: [0, 0, 0]            # Table A.1
 duration_s: 5.0
 output_dt_s: 0.005
-integrator: {method: adaptive, rtol: 1.0e-6, max_step_s: 0.005}
+# The accuracy: tolerance_m is the position error allowed per step (accuracy.hpp); the end point's
+# error against a converged reference follows it (README, bench_sim_accuracy).
+integrator: {method: adaptive, tolerance_m: 1.0e-6, max_step_s: 0.005}

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
   std::sort(cpus.begin(), cpus.end());
   const double med = walls[walls.size() / 2], med_cpu = cpus[cpus.size() / 2];
   std::printf("proposal scenario (%s), %.0f s simulated, %d runs\n", file.c_str(), T, runs);
-  std::printf("  adaptive Dormand-Prince 5(4), rtol %.0e: median %.4f s wall, %.4f s CPU\n", sc.integrator.rtol, med, med_cpu);
+  std::printf("  adaptive Dormand-Prince 5(4), tolerance %g m: median %.4f s wall, %.4f s CPU\n", sc.tolerance_m, med, med_cpu);
   std::printf("  real-time factor %.1fx wall, %.1fx CPU (goal 200x on one core: %s)\n", T / med, T / med_cpu,
               T / med_cpu >= 200 ? "met" : "NOT met");
   std::printf("  steps %ld accepted, %ld rejected, %ld evaluations (%.2f us per evaluation)\n", last.stats.accepted,
@@ -97,8 +97,8 @@ int main(int argc, char** argv) {
       std::printf("  %-12.1e %-16.3e %-18s %-10.4f\n", dts[i], err[i], "-", rs[i].cpu_s);
   }
   const Result r_ad = simulate(sc, sc.integrator, Tc);
-  std::printf("  adaptive (rtol %.0e): |x - x(RK4 %.0e)| = %.3e m with %ld accepted steps (%ld rejected), %.4f s CPU\n",
-              sc.integrator.rtol, dts.back(), (r_ad.p - rs.back().p).norm(), r_ad.stats.accepted, r_ad.stats.rejected,
+  std::printf("  adaptive (tolerance %g m): |x - x(RK4 %.0e)| = %.3e m with %ld accepted steps (%ld rejected), %.4f s CPU\n",
+              sc.tolerance_m, dts.back(), (r_ad.p - rs.back().p).norm(), r_ad.stats.accepted, r_ad.stats.rejected,
               r_ad.cpu_s);
   return 0;
 }

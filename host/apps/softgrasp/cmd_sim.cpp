@@ -1,4 +1,4 @@
-// softgrasp sim SCENARIO --out DIR [--duration S] [--dt S]: run the dynamic grasp simulator
+// softgrasp sim SCENARIO --out DIR [--duration S] [--dt S] [--tolerance-m M] [--no-figure]: run the dynamic grasp simulator
 // (proposal appendix A) on a scenario, write DIR/timeseries.csv and DIR/figure_a4.png.
 // softgrasp sim --hold PLAN.json [--json] [--basin] [--out DIR]: validate a plan dynamically.
 // A thin layer over host/softgrasp/sim (simulator.hpp's stepping API).
@@ -15,6 +15,7 @@
 #include "softgrasp/common/strfmt.hpp"
 #include "softgrasp/io/document.hpp"
 #include "softgrasp/io/plot.hpp"
+#include "softgrasp/sim/accuracy.hpp"
 #include "softgrasp/sim/basin.hpp"
 #include "softgrasp/sim/hold_test.hpp"
 #include "softgrasp/sim/scenario_input.hpp"
@@ -44,10 +45,17 @@ PlotSpec figure_a4_spec(const std::string& title) {
   return s;
 }
 
-int run_scenario_cmd(const std::string& file, const std::string& out, double duration, double dt) {
+int run_scenario_cmd(const std::string& file, const std::string& out, double duration, double dt, double tolerance_m,
+                     bool figure) {
   const std::string base = std::filesystem::path(file).parent_path().string();
   Scenario sc = read_scenario(load_document(file), base);
   if (duration > 0) sc.duration_s = duration;
+  if (tolerance_m > 0) {
+    const double h_max = sc.integrator.h_max_s;
+    sc.tolerance_m = tolerance_m;
+    sc.integrator = tolerance_settings(sc.model, tolerance_m);
+    sc.integrator.h_max_s = h_max;
+  }
   if (dt > 0) {
     if (sc.duration_s / dt > 1e8) throw InputError("--dt", strfmt("%g s for %g s simulated is more than 1e8 steps: use a larger step", dt, sc.duration_s));
     sc.integrator.method = IntegratorMethod::kRk4Fixed;
@@ -61,15 +69,24 @@ int run_scenario_cmd(const std::string& file, const std::string& out, double dur
   set_state(sc.model, d, sc.initial_object, sc.q0, sc.qd0);
   std::string csv = csv_header(timeseries_columns(sc.model, d));
   csv += csv_row(timeseries_row(sc.model, d));
-  const double E0 = total_energy(sc.model, d);
+  const double E0 = total_energy(sc.model, d, true);
   const auto t0 = std::chrono::steady_clock::now();
-  IntegrateStatus st = IntegrateStatus::kOk;
-  const long n_out = static_cast<long>(std::ceil(sc.duration_s / sc.output_dt_s - 1e-9));
-  for (long i = 1; i <= n_out; ++i) {
-    st = advance_to(sc.model, d, std::min(sc.duration_s, i * sc.output_dt_s));
-    if (st != IntegrateStatus::kOk) break;
-    csv += csv_row(timeseries_row(sc.model, d));
-  }
+  // Rows from the steps' interpolants (dense output), evaluated on a copy of the data so that
+  // the integration's own evaluations are untouched: sampling does not shorten the steps.
+  SimData probe = d;
+  DenseSampler sampler;
+  sampler.t0_s = d.t_s;
+  sampler.dt_s = sc.output_dt_s;
+  sampler.sample = [&](double t_s, const Eigen::VectorXd& y) {
+    probe.t_s = t_s;
+    probe.y = y;
+    probe.caches = d.caches;
+    probe.diag = d.diag;
+    csv += csv_row(timeseries_row(sc.model, probe));
+  };
+  const IntegrateStatus st = advance_sampled(sc.model, d, sc.duration_s, sampler);
+  if (st == IntegrateStatus::kOk && sampler.t0_s + sampler.delivered * sampler.dt_s < d.t_s - 1e-9 * sampler.dt_s)
+    csv += csv_row(timeseries_row(sc.model, d));  // the end, off the output grid
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string csv_path = out + "/timeseries.csv";
   cli::write_file_atomically(csv_path, csv);
@@ -89,15 +106,23 @@ int run_scenario_cmd(const std::string& file, const std::string& out, double dur
   std::snprintf(buf, sizeof buf, "energy     %.6g J at start, %.6g J at end (controller work and damping included)\n", E0,
                 total_energy(sc.model, d));
   s += buf;
-  std::snprintf(buf, sizeof buf, "integrator %s: %ld steps (%ld rejected), %ld evaluations; %.3f s wall, %.0fx real time\n",
-                sc.integrator.method == IntegratorMethod::kRk4Fixed ? "RK4 fixed" : "Dormand-Prince 5(4) adaptive",
-                d.stats.accepted, d.stats.rejected, d.stats.rhs_evals, wall, wall > 0 ? d.t_s / wall : 0.0);
+  std::string method = "RK4 fixed";
+  if (sc.integrator.method != IntegratorMethod::kRk4Fixed)
+    method = sc.tolerance_m > 0 ? strfmt("Dormand-Prince 5(4), tolerance %g m", sc.tolerance_m)
+                                : strfmt("Dormand-Prince 5(4), rtol %g", sc.integrator.rtol);
+  std::snprintf(buf, sizeof buf, "integrator %s: %ld steps (%ld rejected), %ld evaluations, %ld events; %.3f s wall, %.0fx real time\n",
+                method.c_str(), d.stats.accepted, d.stats.rejected, d.stats.rhs_evals, d.stats.events, wall,
+                wall > 0 ? d.t_s / wall : 0.0);
   s += buf;
   s += "written    " + csv_path + "\n";
   if (st != IntegrateStatus::kOk) {
     cli::print(s);
     std::cerr << "softgrasp sim: integration stopped at t = " << d.t_s << " s: " << to_string(st) << "\n";
     return cli::kExitInternal;
+  }
+  if (!figure) {
+    cli::print(s);
+    return cli::kExitOk;
   }
   try {
     plot_csv(csv_path, out + "/figure_a4.png", figure_a4_spec("softgrasp sim: " + std::filesystem::path(file).filename().string()));
@@ -109,10 +134,11 @@ int run_scenario_cmd(const std::string& file, const std::string& out, double dur
   return cli::kExitOk;
 }
 
-int run_hold_cmd(const std::string& plan, bool json, bool basin, const std::string& out) {
+int run_hold_cmd(const std::string& plan, bool json, bool basin, const std::string& out, double tolerance_m) {
   if (!out.empty()) ensure_dir(out);  // before the work, not after it
   const nlohmann::json doc = load_document(plan);
-  const HoldOptions ho;
+  HoldOptions ho;
+  if (tolerance_m > 0) ho.tolerance_m = tolerance_m;
   const HoldRig rig = make_hold_rig(doc, ho);
   const HoldReport rep = run_hold_test(rig);
   nlohmann::json j = hold_report_json(rig, rep);
@@ -136,8 +162,8 @@ int run_hold_cmd(const std::string& plan, bool json, bool basin, const std::stri
 softgrasp::cli::Command add_sim_command(CLI::App& parent) {
   struct Args {
     std::string out, hold;
-    double duration = 0, dt = 0;
-    bool json = false, basin = false;
+    double duration = 0, dt = 0, tolerance_m = 0;
+    bool json = false, basin = false, no_figure = false;
   };
   auto a = std::make_shared<Args>();
   softgrasp::cli::Command c;
@@ -147,22 +173,31 @@ softgrasp::cli::Command add_sim_command(CLI::App& parent) {
   c.app->add_option("--out", a->out, "output directory: timeseries.csv and figure_a4.png (with --hold: hold.json)");
   c.app->add_option("--duration", a->duration, "simulated time [s] (overrides the file)");
   c.app->add_option("--dt", a->dt, "fixed RK4 step [s] instead of the adaptive Dormand-Prince integrator");
+  CLI::Option* tol = c.app->add_option("--tolerance-m", a->tolerance_m,
+                    "position error allowed per step [m] (default 1e-6; also integrator.tolerance_m, "
+                    "and for --hold): 10x tighter gives ~10x less error");
+  c.app->add_flag("--no-figure", a->no_figure, "do not draw figure_a4.png (the CSV only)");
   c.app->add_option("--hold", a->hold, "hold test of a plan (softgrasp plan --out PLAN.json): each load in turn");
   c.app->add_flag("--json", a->json, "with --hold: print one JSON document instead of the table");
   c.app->add_flag("--basin", a->basin, "with --hold: also the basin of attraction (impulse bisection per direction)");
-  c.run = [a, file = c.file]() {
+  c.run = [a, tol, file = c.file]() {
     using softgrasp::InputError;
+    if (tol->count() > 0) {
+      const std::string why = softgrasp::tolerance_problem(a->tolerance_m);
+      if (!why.empty()) throw InputError("--tolerance-m", why);
+      if (a->dt > 0) throw InputError("--tolerance-m", "goes with the adaptive integrator, not with --dt (a fixed step)");
+    }
     if (!a->hold.empty()) {
       if (!file->empty()) throw InputError("SCENARIO", "give either a scenario or --hold PLAN.json, not both");
       *file = a->hold;
-      return run_hold_cmd(a->hold, a->json, a->basin, a->out);
+      return run_hold_cmd(a->hold, a->json, a->basin, a->out, a->tolerance_m);
     }
     if (file->empty()) throw InputError("SCENARIO", "give a scenario file, or --hold PLAN.json");
     if (a->json || a->basin) throw InputError("--json", "--json and --basin go with --hold");
     if (a->duration < 0 || !std::isfinite(a->duration)) throw InputError("--duration", "must be > 0 s");
     if (a->duration > 3600) throw InputError("--duration", "longer than an hour of simulated time: split the run");
     if (a->dt < 0 || !std::isfinite(a->dt) || a->dt > 0.1) throw InputError("--dt", "must be in (0, 0.1] s");
-    return run_scenario_cmd(*file, a->out, a->duration, a->dt);
+    return run_scenario_cmd(*file, a->out, a->duration, a->dt, a->tolerance_m, !a->no_figure);
   };
   return c;
 }

@@ -134,12 +134,7 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
   const Eigen::Vector3d n_in_B = -cp.n_B;
   const Eigen::Vector3d n_in = R0 * n_in_B;
   out.n_in_W = n_in;
-  if (!(delta > 0.0)) return;
-  out.active = true;
-  if (!cache.hertz_valid) {
-    if (shape) refresh_hertz(*shape, pair, cp.p_B_m, cache);
-    else refresh_hertz(*surface, pair, cp.p_B_m, cache);
-  }
+  if (!(delta > 0.0) && !cache.onset) return;
 
   // Relative velocity of the tip's and the object's material points at p (A.3's integrand).
   const Eigen::Vector3d v_tip = tip.v_W_m_s + tip.w_W_rad_s.cross(out.p_W_m - tip.c_W_m);
@@ -147,6 +142,22 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
   const double ddelta = v_rel.dot(n_in);
   out.delta_n_rate_m_s = ddelta;
   const Eigen::Vector3d v_t = v_rel - ddelta * n_in;
+  const Eigen::Vector3d v_t_B = R0.transpose() * v_t;
+  const double w_n = (tip.w_W_rad_s - obj.w_W_rad_s).dot(n_in);
+  out.active = true;
+  if (!(delta > 0.0)) {
+    // The step that starts at a located touch-down (cache.onset, simulator.cpp): the stick
+    // states start from 0 with their rates at delta = 0+ (no force yet, nothing to slide
+    // against), so that its stages see the contact as it begins (u and delta both grow from 0,
+    // their ratio z the right-hand side's) and not as absent.
+    out.du_B_m_s = v_t_B;
+    out.dtheta_rad_s = w_n;
+    return;
+  }
+  if (!cache.hertz_valid) {
+    if (shape) refresh_hertz(*shape, pair, cp.p_B_m, cache);
+    else refresh_hertz(*surface, pair, cp.p_B_m, cache);
+  }
 
   // Normal: A.5 (exact elliptical Hertz) plus the A.4 viscous term.
   const HertzState hs = hertz_at_penetration(cache.hertz, delta);
@@ -161,9 +172,7 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
   // twist): the trial forces of the elastic states, then the combined limit surface.
   const Eigen::Vector3d u_t_B = u_B - u_B.dot(n_in_B) * n_in_B;
   const Eigen::Vector3d u_t = R0 * u_t_B;
-  const Eigen::Vector3d v_t_B = R0.transpose() * v_t;
   const double mu = pair.mu >= 0.0 ? pair.mu : params.mu;
-  const double w_n = (tip.w_W_rad_s - obj.w_W_rad_s).dot(n_in);
   double T_tip = 0.0;
   out.du_B_m_s.setZero();
   out.dtheta_rad_s = w_n;
@@ -210,13 +219,22 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
     // A static load inside the surface is still held: at v_t = 0, w_n = 0 nothing moves.
     const double cone = mu * hs.P_N, T_cone = out.T_max_Nm;
     const double za = cone > 0.0 ? kt / cone : 0.0, zb = T_cone > 0.0 ? k_tor / T_cone : 0.0;
-    const double z2 = za * za * u_t_B.squaredNorm() + zb * zb * theta * theta;
+    const double z2a = za * za * u_t_B.squaredNorm(), z2b = zb * zb * theta * theta, z2 = z2a + z2b;
     Eigen::Vector3d du = v_t_B;
     double dth = w_n;
     if (z2 > 0.0) {
       const double r = std::min(1.0, std::sqrt(z2));
       const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4, wgt = r8 * r8;
-      const double lambda = std::max(0.0, za * za * u_t_B.dot(v_t_B) + zb * zb * theta * w_n) / z2;
+      // The surface itself moves with the normal load: on one Hertz geometry k_t ~ delta^(1/2)
+      // (A.7), P ~ delta^(3/2) (A.5), k_tor ~ (a b)^(3/2) ~ delta^(3/2), T_cone ~ a P ~ delta^2, so
+      // z_a = k_t / (mu P) ~ 1/delta and z_b = k_tor / T_cone ~ delta^(-1/2):
+      //   dz/dt = (-(ddelta/delta) z_a u + z_a du/dt, -(ddelta/(2 delta)) z_b theta + z_b dtheta/dt).
+      // lambda removes the outward part of that whole rate, so |z| <= 1 holds in the ODE itself
+      // (an unloading contact slides as its limit shrinks) and no projection after the step is
+      // needed: the error estimate covers the stick-slip law.
+      const double dlog = ddelta / delta;
+      const double lambda =
+          std::max(0.0, za * za * u_t_B.dot(v_t_B) + zb * zb * theta * w_n - dlog * (z2a + 0.5 * z2b)) / z2;
       du -= (wgt * lambda) * u_t_B;
       dth -= wgt * lambda * theta;
       out.slip_rate_m_s = wgt * lambda * u_t_B.norm();

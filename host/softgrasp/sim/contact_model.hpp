@@ -41,8 +41,11 @@
 // dz/dt is removed with the weight min(1, |z|)^16, so that the states stop growing outward at the
 // surface while their rates stay continuous for the error-controlled integrator (a Dahl-like
 // regularisation; a static load inside the surface is still held, since at v_t = 0, omega_n = 0
-// nothing moves). After each step the simulator returns (u, theta) radially onto |z| <= 1; the
-// tangential sliding distance is integrated as the slip. (Until issue 15 the two limits were
+// nothing moves). The removed part includes the surface's own motion with the normal load
+// (z_a ~ 1/delta, z_b ~ delta^(-1/2) on one Hertz geometry), so |z| <= 1 holds in the ODE and no
+// projection after the step is needed (issue 22: the error estimate covers the law). The
+// tangential sliding distance is integrated as the slip. A touch-down is a located event of the
+// simulator (cache.onset): the stick states start there from 0, where z is 0/0. (Until issue 15 the two limits were
 // separate, |f_t| <= mu f_n and |T| <= T_max each: a contact near both limits held more than
 // the combined surface allows.)
 
@@ -84,6 +87,13 @@ struct ContactCache {
   Eigen::Vector3d hertz_point_B = Eigen::Vector3d::Zero();  ///< where the cached curvature was taken
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();             ///< last closest point's surface coordinates
   bool uv_valid = false;                                    ///< uv may seed the tracking of the next query
+  /// Set at a located touch-down (the simulator's contact events) for the step that starts
+  /// there: the contact counts as begun at delta = 0 (its stick states move with the tangential
+  /// velocity), cleared after that step.
+  bool onset = false;
+  /// Touched down (an event) and not yet seen apart at an accepted step: no second touch-down
+  /// event meanwhile (a penetration that starts at 0 +- round-off would otherwise rise twice).
+  bool begun = false;
 };
 
 /// Kinematic input: the tip centre's pose and velocity, world frame.

@@ -73,16 +73,7 @@ void GripController::compute(const ControlInput& in, ControlOutput& out) {
   out.channels.resize(7 * k);
   for (size_t i = 0; i < k; ++i) {
     const FingerSensing& f = in.fingers[i];
-    GripTerms g = grip_terms(p_, static_cast<int>(i), in.object, f);
-    if (p_.latch_contact && !latched_[i] && g.engage >= 0.5) {
-      const Eigen::Matrix3d R0 = in.object.q_WB.toRotationMatrix();
-      const Eigen::Vector3d c_B = R0.transpose() * (f.tip_W_m - in.object.p_W_m);
-      const ClosestPoint c = p_.surface ? p_.surface->closest(c_B) : closest_point(p_.shape, c_B);
-      p_.r_B_m[i] = c.p_B_m;
-      if (p_.latch_normal) p_.n_in_B[i] = -c.n_B;
-      latched_[i] = true;
-      g = grip_terms(p_, static_cast<int>(i), in.object, f);
-    }
+    const GripTerms g = grip_terms(p_, static_cast<int>(i), in.object, f);
     const Eigen::Vector3d F = g.grasp_N + g.engage * g.pos_N;                   // A.13
     out.tau[i].resize(f.J_W.cols());
     out.tau[i].noalias() = f.J_W.topRows<3>().transpose() * F;                 // A.17
@@ -92,6 +83,29 @@ void GripController::compute(const ControlInput& in, ControlOutput& out) {
     }
     out.channels[7 * i + 6] = g.engage;
   }
+}
+
+bool GripController::events_armed() const {
+  if (!p_.latch_contact) return false;
+  for (bool l : latched_)
+    if (!l) return true;
+  return false;
+}
+
+void GripController::event_values(const ControlInput& in, double* g) const {
+  for (size_t i = 0; i < latched_.size(); ++i)
+    g[i] = latched_[i] ? -1.0 : grip_terms(p_, static_cast<int>(i), in.object, in.fingers.at(i)).engage - 0.5;
+}
+
+void GripController::on_event(int j, const ControlInput& in) {
+  const size_t i = static_cast<size_t>(j);
+  if (!p_.latch_contact || i >= latched_.size() || latched_[i]) return;
+  const Eigen::Matrix3d R0 = in.object.q_WB.toRotationMatrix();
+  const Eigen::Vector3d c_B = R0.transpose() * (in.fingers.at(i).tip_W_m - in.object.p_W_m);
+  const ClosestPoint c = p_.surface ? p_.surface->closest(c_B) : closest_point(p_.shape, c_B);
+  p_.r_B_m[i] = c.p_B_m;
+  if (p_.latch_normal) p_.n_in_B[i] = -c.n_B;
+  latched_[i] = true;
 }
 
 std::vector<std::string> GripController::channel_names() const {

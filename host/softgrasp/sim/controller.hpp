@@ -57,6 +57,14 @@ class Controller {
   virtual void compute(const ControlInput& in, ControlOutput& out) = 0;
   /// Names of the logged channels (CSV column names with units).
   virtual std::vector<std::string> channel_names() const { return {}; }
+  /// Discrete switches (integrator.hpp's events, HNW II.6): switching functions g_j of what the
+  /// controller senses; when g_j reaches 0 from below the integrator locates that time and calls
+  /// on_event there, which must make g_j negative again. compute() then changes no state, so
+  /// that every stage of a step sees the same controller.
+  virtual int event_count() const { return 0; }
+  virtual bool events_armed() const { return false; }
+  virtual void event_values(const ControlInput& /*in*/, double* /*g*/) const {}
+  virtual void on_event(int /*j*/, const ControlInput& /*in*/) {}
 };
 
 /// A.19: the smooth step (1/2)(1 + tanh(a x)).
@@ -81,7 +89,7 @@ struct GripControllerParams {
   /// Any other object surface (mesh, composite), used instead of `shape` when set: the gap is
   /// then its signed distance (Surface::closest) and the latch its closest point.
   std::shared_ptr<const Surface> surface;
-  /// Contact latch: when a finger first engages (s >= 1/2), its nominal point r_i and normal
+  /// Contact latch: when a finger first engages (s reaches 1/2: a located event), its nominal point r_i and normal
   /// are re-anchored at the surface point it touches (object frame), so that A.9 presses along
   /// the normal there and A.11 moves the object by the points actually held. Without it a tip
   /// that lands off its nominal point keeps pulling toward it tangentially and A.9 and A.12
@@ -118,6 +126,12 @@ class GripController final : public Controller {
   const GripControllerParams& params() const { return p_; }
   /// Which fingers have latched their contact point.
   const std::vector<bool>& latched() const { return latched_; }
+  /// The latch as events: g_i = s_i - 1/2 for a finger not latched yet (A.19's s reaching 1/2),
+  /// -1 once latched; on_event latches finger j at the sensed state.
+  int event_count() const override { return p_.latch_contact ? static_cast<int>(latched_.size()) : 0; }
+  bool events_armed() const override;
+  void event_values(const ControlInput& in, double* g) const override;
+  void on_event(int j, const ControlInput& in) override;
 
  private:
   GripControllerParams p_;

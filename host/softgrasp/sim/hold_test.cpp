@@ -158,7 +158,7 @@ HoldRig make_hold_rig(const nlohmann::json& doc, const HoldOptions& opt) {
   }
   auto ctl = std::make_shared<TipServoController>(servos);
   rig.settled = make_sim_data(rig.model, ctl);
-  rig.settled.settings.rtol = opt.rtol;
+  rig.settled.settings = tolerance_settings(rig.model, opt.tolerance_m);
   rig.settled.settings.h_max_s = 2e-3;
   set_state(rig.model, rig.settled, RigidBodyState{}, q0, qd0);
   advance_to(rig.model, rig.settled, opt.settle_s);
@@ -200,6 +200,7 @@ HoldLoadResult run_hold_load(const HoldRig& rig, const LoadCase& load) {
     if (res.rotation_rad > 10.0 * o.held.max_rotation_rad + 0.1) break;  // spun away (issue 17, item 7): gone as well
   }
   measure();
+  res.steps = d.stats.accepted - rig.settled.stats.accepted;
   evaluate(m, d);
   res.contacts.resize(k);
   bool lost = false;
@@ -240,6 +241,7 @@ HoldReport run_hold_test(const HoldRig& rig) {
   rep.all_held = true;
   for (const LoadCase& l : rig.loads) {
     rep.loads.push_back(run_hold_load(rig, l));
+    rep.steps += rep.loads.back().steps;
     rep.all_held = rep.all_held && rep.loads.back().held;
     rep.all_within_damage = rep.all_within_damage && rep.loads.back().within_damage;
   }

@@ -44,6 +44,7 @@
 #include "softgrasp/grasp/hand_compliance.hpp"
 #include "softgrasp/grasp/hold_prediction.hpp"
 #include "softgrasp/grasp/loads.hpp"
+#include "softgrasp/sim/accuracy.hpp"
 #include "softgrasp/sim/simulator.hpp"
 
 namespace softgrasp {
@@ -57,7 +58,7 @@ struct HoldOptions {
   double link_mass_kg = 0.02;     ///< mass of each prismatic carriage
   double standoff_m = 0.05;       ///< base distance beyond the tip along the normal
   double relaxation_time_s = 2e-3;
-  double rtol = 1e-5;
+  double tolerance_m = kDefaultTolerance_m;  ///< the integrator's accuracy (accuracy.hpp), as `softgrasp sim`
   HeldCriteria held;              ///< the verdict (grasp/compliant_response.hpp: one source)
   bool predict = true;            ///< also the compliant response's prediction per load
 };
@@ -106,6 +107,7 @@ struct HoldLoadResult {
   std::string reason;              ///< why not held (empty when held)
   std::vector<HoldContactResult> contacts;
   IntegrateStatus status = IntegrateStatus::kOk;
+  long steps = 0;                  ///< accepted integrator steps of this load
 };
 
 struct HoldReport {
@@ -114,7 +116,7 @@ struct HoldReport {
   std::vector<HoldLoadResult> loads;
   double settle_displacement_m = 0;  ///< how far the unloaded grasp moved the object while settling
   std::vector<double> settled_fn_N;  ///< contact forces of the settled, unloaded grasp
-  long steps = 0;
+  long steps = 0;                    ///< accepted integrator steps over the loads
   bool predicted = false;            ///< prediction below computed (HoldOptions::predict)
   HoldPrediction prediction;         ///< predict_hold(rig.response, rig.setpoint_N, rig.loads)
   int agree = 0;                     ///< loads whose predicted held equals the simulated one

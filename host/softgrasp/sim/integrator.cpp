@@ -18,10 +18,18 @@ const char* to_string(IntegrateStatus s) {
 void IntegratorWorkspace::resize(Eigen::Index n) {
   if (y_stage.size() == n) return;
   for (auto& v : k) v.resize(n);
-  y_stage.resize(n);
-  y_new.resize(n);
-  err.resize(n);
+  for (Eigen::VectorXd* v : {&y_stage, &y_new, &err, &f_new, &y_interp}) v->resize(n);
   fsal_valid = false;
+  g_valid = false;
+}
+
+void hermite_interpolate(const Eigen::VectorXd& y0, const Eigen::VectorXd& f0, const Eigen::VectorXd& y1,
+                         const Eigen::VectorXd& f1, double h, double th, Eigen::VectorXd& out) {
+  // u(theta) = (1 - theta) y0 + theta y1
+  //          + theta (theta - 1) ((1 - 2 theta)(y1 - y0) + (theta - 1) h f0 + theta h f1)   (HNW II.6 eq. 6.7)
+  const double a = th * (th - 1.0);
+  out = (1.0 - th - a * (1.0 - 2.0 * th)) * y0 + (th + a * (1.0 - 2.0 * th)) * y1 + (a * (th - 1.0) * h) * f0 +
+        (a * th * h) * f1;
 }
 
 namespace {
@@ -38,29 +46,170 @@ constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -218
 constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
                  e6 = 22.0 / 525, e7 = -1.0 / 40;
 
+// One Dormand-Prince step of size h from (t, y) with k[0] = f(t, y): ws.y_new and
+// k[6] = f(t + h, y_new) (FSAL). Returns the RMS of the scaled error (HNW II.4, eq. 4.11).
+double dp5_step(OdeSystem& sys, double t, const Eigen::VectorXd& y, double h, const IntegratorSettings& s,
+                IntegratorWorkspace& ws, IntegratorStats& st) {
+  auto& k = ws.k;
+  const Eigen::Index n = y.size();
+  ws.y_stage = y + h * a21 * k[0];
+  sys.rhs(t + c2 * h, ws.y_stage, k[1]);
+  ws.y_stage = y + h * (a31 * k[0] + a32 * k[1]);
+  sys.rhs(t + c3 * h, ws.y_stage, k[2]);
+  ws.y_stage = y + h * (a41 * k[0] + a42 * k[1] + a43 * k[2]);
+  sys.rhs(t + c4 * h, ws.y_stage, k[3]);
+  ws.y_stage = y + h * (a51 * k[0] + a52 * k[1] + a53 * k[2] + a54 * k[3]);
+  sys.rhs(t + c5 * h, ws.y_stage, k[4]);
+  ws.y_stage = y + h * (a61 * k[0] + a62 * k[1] + a63 * k[2] + a64 * k[3] + a65 * k[4]);
+  sys.rhs(t + h, ws.y_stage, k[5]);
+  ws.y_new = y + h * (b1 * k[0] + b3 * k[2] + b4 * k[3] + b5 * k[4] + b6 * k[5]);
+  sys.rhs(t + h, ws.y_new, k[6]);
+  st.rhs_evals += 6;
+  ws.err = h * (e1 * k[0] + e3 * k[2] + e4 * k[3] + e5 * k[4] + e6 * k[5] + e7 * k[6]);
+  double sum = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double atol = s.atol.size() == n ? s.atol[i] : 1e-9;
+    const double sc = atol + s.rtol * std::max(std::fabs(y[i]), std::fabs(ws.y_new[i]));
+    const double r = ws.err[i] / sc;
+    sum += r * r;
+  }
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+// Classical RK4 from (t, y): ws.y_new; k[0] = f(t, y).
+void rk4_step(OdeSystem& sys, double t, const Eigen::VectorXd& y, double h, IntegratorWorkspace& ws,
+              IntegratorStats& st) {
+  auto& k = ws.k;
+  sys.rhs(t, y, k[0]);
+  ws.y_stage = y + 0.5 * h * k[0];
+  sys.rhs(t + 0.5 * h, ws.y_stage, k[1]);
+  ws.y_stage = y + 0.5 * h * k[1];
+  sys.rhs(t + 0.5 * h, ws.y_stage, k[2]);
+  ws.y_stage = y + h * k[2];
+  sys.rhs(t + h, ws.y_stage, k[3]);
+  ws.y_new = y + (h / 6.0) * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3]);
+  st.rhs_evals += 4;
+}
+
+// The first switching function that rose from g < 0 (in a) to g >= 0 (in b); -1: none.
+int first_crossing(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  for (Eigen::Index j = 0; j < a.size(); ++j)
+    if (a[j] < 0.0 && b[j] >= 0.0) return static_cast<int>(j);
+  return -1;
+}
+
+// The earliest rise on the step's interpolant (y0, f0) -> (y1, f1) over [t0, t0 + h], by
+// bisection on theta to ~1e-13 of the step: returns theta at the right end of the last bracket,
+// where ws.g_new then holds g (the functions that rose there fire together: simultaneous
+// switches, e.g. two mirror-symmetric fingers touching at once, stay simultaneous), and in j the
+// first of them.
+double locate_event(OdeSystem& sys, double t0, double h, const Eigen::VectorXd& y0, const Eigen::VectorXd& f0,
+                    const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, IntegratorWorkspace& ws, int& j) {
+  double lo = 0.0, hi = 1.0;
+  j = first_crossing(ws.g_old, ws.g_new);
+  for (int it = 0; it < 45 && hi - lo > 1e-13; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    hermite_interpolate(y0, f0, y1, f1, h, mid, ws.y_interp);
+    sys.event_values(t0 + mid * h, ws.y_interp, ws.g_try.data());
+    const int jc = first_crossing(ws.g_old, ws.g_try);
+    if (jc >= 0) {
+      hi = mid;
+      j = jc;
+      ws.g_new.swap(ws.g_try);
+    } else {
+      lo = mid;
+    }
+  }
+  return hi;
+}
+
+// Fires every function that rose from g_old to g_new (located: g_new at the event time), then
+// those that have risen at the step's end state as well (a switch a round-off after the first
+// one, which the next step would not see rise).
+void fire_events(OdeSystem& sys, double t, Eigen::VectorXd& y, IntegratorWorkspace& ws, IntegratorStats& st) {
+  const Eigen::Index ne = ws.g_old.size();
+  for (Eigen::Index j = 0; j < ne; ++j)
+    if (ws.g_old[j] < 0.0 && ws.g_new[j] >= 0.0) {
+      sys.apply_event(static_cast<int>(j), t, y);
+      ++st.events;
+    }
+  sys.event_values(t, y, ws.g_try.data());
+  for (Eigen::Index j = 0; j < ne; ++j)
+    if (ws.g_old[j] < 0.0 && ws.g_new[j] < 0.0 && ws.g_try[j] >= 0.0) {
+      sys.apply_event(static_cast<int>(j), t, y);
+      ++st.events;
+    }
+  ws.g_valid = false;
+}
+
+void deliver_samples(DenseSampler* sp, double t0, double h, const Eigen::VectorXd& y0, const Eigen::VectorXd& f0,
+                     const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, IntegratorWorkspace& ws) {
+  if (!sp || !sp->sample) return;
+  const double t1 = t0 + h, eps = 1e-12 * std::max(1.0, std::fabs(t1));
+  for (double ts = sp->next_t_s(); ts <= t1 + eps; ts = sp->next_t_s()) {
+    const double th = std::clamp((ts - t0) / h, 0.0, 1.0);
+    hermite_interpolate(y0, f0, y1, f1, h, th, ws.y_interp);
+    sp->sample(ts, ws.y_interp);
+    ++sp->delivered;
+  }
+}
+
+bool sample_due(const DenseSampler* sp, double t1) {
+  return sp && sp->sample && sp->next_t_s() <= t1 + 1e-12 * std::max(1.0, std::fabs(t1));
+}
+
+// g at the current (t, y) when not known (the start, after an event or a projection).
+void prepare_events(OdeSystem& sys, double t, const Eigen::VectorXd& y, IntegratorWorkspace& ws) {
+  const int ne = sys.event_count();
+  if (ws.g_old.size() != ne) {
+    ws.g_old.resize(ne);
+    ws.g_new.resize(ne);
+    ws.g_try.resize(ne);
+    ws.g_valid = false;
+  }
+  if (ws.g_valid) return;
+  sys.event_values(t, y, ws.g_old.data());
+  ws.g_valid = true;
+}
+
 IntegrateStatus rk4(OdeSystem& sys, double& t, Eigen::VectorXd& y, double t_end, const IntegratorSettings& s,
-                    IntegratorWorkspace& ws, IntegratorStats& st) {
+                    IntegratorWorkspace& ws, IntegratorStats& st, DenseSampler* sp) {
   auto& k = ws.k;
   while (t < t_end) {
     if (st.accepted >= s.max_steps) return IntegrateStatus::kMaxSteps;
     double h = std::min(s.fixed_dt_s, t_end - t);
     // Absorb a remainder below 1e-9 of the step into this one (float round-off of t).
     if (t_end - (t + h) < 1e-9 * s.fixed_dt_s) h = t_end - t;
-    sys.rhs(t, y, k[0]);
-    ws.y_stage = y + 0.5 * h * k[0];
-    sys.rhs(t + 0.5 * h, ws.y_stage, k[1]);
-    ws.y_stage = y + 0.5 * h * k[1];
-    sys.rhs(t + 0.5 * h, ws.y_stage, k[2]);
-    ws.y_stage = y + h * k[2];
-    sys.rhs(t + h, ws.y_stage, k[3]);
-    ws.y_new = y + (h / 6.0) * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3]);
-    st.rhs_evals += 4;
+    const bool armed = sys.events_armed();
+    if (armed) prepare_events(sys, t, y, ws);
+    rk4_step(sys, t, y, h, ws, st);
     if (!ws.y_new.allFinite()) return IntegrateStatus::kNonFinite;
+    int j = -1;
+    if (armed) {
+      sys.event_values(t + h, ws.y_new, ws.g_new.data());
+      if (first_crossing(ws.g_old, ws.g_new) >= 0) {
+        sys.rhs(t + h, ws.y_new, ws.f_new);
+        ++st.rhs_evals;
+        h *= locate_event(sys, t, h, y, k[0], ws.y_new, ws.f_new, ws, j);
+        rk4_step(sys, t, y, h, ws, st);  // redo to the located time
+      }
+    }
+    if (sample_due(sp, t + h)) {
+      sys.rhs(t + h, ws.y_new, ws.f_new);
+      ++st.rhs_evals;
+      deliver_samples(sp, t, h, y, k[0], ws.y_new, ws.f_new, ws);
+    }
     y.swap(ws.y_new);
-    t = (h == t_end - t) ? t_end : t + h;
+    t = (j < 0 && h == t_end - t) ? t_end : t + h;
     ++st.accepted;
     st.h_last_s = h;
-    sys.post_step(t, y);
+    const bool projected = sys.post_step(t, y);
+    if (j >= 0) {
+      fire_events(sys, t, y, ws, st);  // after the step's own projections: the events begin the next step
+    } else if (armed) {
+      ws.g_old.swap(ws.g_new);
+      if (projected) ws.g_valid = false;
+    }
   }
   return IntegrateStatus::kOk;
 }
@@ -68,12 +217,12 @@ IntegrateStatus rk4(OdeSystem& sys, double& t, Eigen::VectorXd& y, double t_end,
 }  // namespace
 
 IntegrateStatus integrate(OdeSystem& sys, double& t, Eigen::VectorXd& y, double t_end, const IntegratorSettings& s,
-                          IntegratorWorkspace& ws, IntegratorStats& st) {
+                          IntegratorWorkspace& ws, IntegratorStats& st, DenseSampler* sp) {
   const Eigen::Index n = y.size();
   ws.resize(n);
   if (s.method == IntegratorMethod::kRk4Fixed) {
     ws.fsal_valid = false;
-    return rk4(sys, t, y, t_end, s, ws, st);
+    return rk4(sys, t, y, t_end, s, ws, st, sp);
   }
   auto& k = ws.k;
   if (!(ws.h > 0.0)) ws.h = s.h_init_s;
@@ -85,34 +234,14 @@ IntegrateStatus integrate(OdeSystem& sys, double& t, Eigen::VectorXd& y, double 
       h = t_end - t;
       last = true;
     }
+    const bool armed = sys.events_armed();
+    if (armed) prepare_events(sys, t, y, ws);
     if (!ws.fsal_valid) {
       sys.rhs(t, y, k[0]);
       ++st.rhs_evals;
       ws.fsal_valid = true;
     }
-    ws.y_stage = y + h * a21 * k[0];
-    sys.rhs(t + c2 * h, ws.y_stage, k[1]);
-    ws.y_stage = y + h * (a31 * k[0] + a32 * k[1]);
-    sys.rhs(t + c3 * h, ws.y_stage, k[2]);
-    ws.y_stage = y + h * (a41 * k[0] + a42 * k[1] + a43 * k[2]);
-    sys.rhs(t + c4 * h, ws.y_stage, k[3]);
-    ws.y_stage = y + h * (a51 * k[0] + a52 * k[1] + a53 * k[2] + a54 * k[3]);
-    sys.rhs(t + c5 * h, ws.y_stage, k[4]);
-    ws.y_stage = y + h * (a61 * k[0] + a62 * k[1] + a63 * k[2] + a64 * k[3] + a65 * k[4]);
-    sys.rhs(t + h, ws.y_stage, k[5]);
-    ws.y_new = y + h * (b1 * k[0] + b3 * k[2] + b4 * k[3] + b5 * k[4] + b6 * k[5]);
-    sys.rhs(t + h, ws.y_new, k[6]);
-    st.rhs_evals += 6;
-    ws.err = h * (e1 * k[0] + e3 * k[2] + e4 * k[3] + e5 * k[4] + e6 * k[5] + e7 * k[6]);
-    // RMS of the scaled error (Hairer-Norsett-Wanner II.4, eq. 4.11).
-    double sum = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const double atol = s.atol.size() == n ? s.atol[i] : 1e-9;
-      const double sc = atol + s.rtol * std::max(std::fabs(y[i]), std::fabs(ws.y_new[i]));
-      const double r = ws.err[i] / sc;
-      sum += r * r;
-    }
-    const double err = std::sqrt(sum / static_cast<double>(n));
+    const double err = dp5_step(sys, t, y, h, s, ws, st);
     if (!std::isfinite(err)) {
       // A stage left the domain (e.g. a huge penetration): retry much smaller.
       ++st.rejected;
@@ -120,21 +249,44 @@ IntegrateStatus integrate(OdeSystem& sys, double& t, Eigen::VectorXd& y, double 
       if (h < s.h_min_s) return IntegrateStatus::kNonFinite;
       continue;
     }
-    if (err <= 1.0) {
-      t = last ? t_end : t + h;
-      y.swap(ws.y_new);
-      std::swap(k[0], k[6]);  // FSAL
-      ++st.accepted;
-      st.h_last_s = h;
-      if (st.h_min_used_s == 0.0 || h < st.h_min_used_s) st.h_min_used_s = h;
-      if (sys.post_step(t, y)) ws.fsal_valid = false;
-      const double fac = err > 0.0 ? std::min(5.0, std::max(0.2, 0.9 * std::pow(err, -0.2))) : 5.0;
-      if (!last) ws.h = std::min(s.h_max_s, h * fac);
-      h = std::min(s.h_max_s, last ? ws.h : h * fac);
-    } else {
+    if (err > 1.0) {
       ++st.rejected;
       h *= std::max(0.2, 0.9 * std::pow(err, -0.2));
       if (h < s.h_min_s) return IntegrateStatus::kStepTooSmall;
+      continue;
+    }
+    const double fac = err > 0.0 ? std::min(5.0, std::max(0.2, 0.9 * std::pow(err, -0.2))) : 5.0;
+    const double h_next = std::min(s.h_max_s, h * fac);
+    int j = -1;
+    if (armed) {
+      sys.event_values(t + h, ws.y_new, ws.g_new.data());
+      if (first_crossing(ws.g_old, ws.g_new) >= 0) {
+        h *= locate_event(sys, t, h, y, k[0], ws.y_new, k[6], ws, j);
+        dp5_step(sys, t, y, h, s, ws, st);  // redo to the located time (shorter: within the tolerance)
+        last = false;
+      }
+    }
+    deliver_samples(sp, t, h, y, k[0], ws.y_new, k[6], ws);
+    t = last ? t_end : t + h;
+    y.swap(ws.y_new);
+    std::swap(k[0], k[6]);  // FSAL
+    ++st.accepted;
+    st.h_last_s = h;
+    if (st.h_min_used_s == 0.0 || h < st.h_min_used_s) st.h_min_used_s = h;
+    const bool projected = sys.post_step(t, y);
+    if (projected) ws.fsal_valid = false;
+    if (j >= 0) {
+      fire_events(sys, t, y, ws, st);  // after the step's own projections: the events begin the next step
+      ws.fsal_valid = false;
+    } else if (armed) {
+      ws.g_old.swap(ws.g_new);
+      if (projected) ws.g_valid = false;
+    }
+    if (j >= 0) {
+      ws.h = h = h_next;  // the step the error allowed, not the shortened one
+    } else {
+      if (!last) ws.h = h_next;
+      h = last ? std::min(s.h_max_s, ws.h) : h_next;
     }
   }
   return IntegrateStatus::kOk;

@@ -257,10 +257,18 @@ Scenario read_scenario(const nlohmann::json& doc, const std::string& base_dir) {
   if (sc.duration_s > kMaxDuration_s) r.child("duration_s").fail("longer than an hour of simulated time: split the run");
   if (r.has("output_dt_s")) sc.output_dt_s = r.child("output_dt_s").positive();
   if (sc.duration_s / sc.output_dt_s > 1e7) r.child("output_dt_s").fail("more than 1e7 output rows: use a larger output_dt_s");
-  sc.integrator.atol = default_atol(sc.model);
+  sc.integrator = tolerance_settings(sc.model, sc.tolerance_m);
   if (r.has("integrator")) {
     const JsonReader in = r.child("integrator");
-    in.expect_object({"method", "rtol", "max_step_s", "dt_s"});
+    in.expect_object({"method", "tolerance_m", "rtol", "max_step_s", "dt_s"});
+    if (in.has("tolerance_m") && in.has("rtol"))
+      in.child("rtol").fail("give tolerance_m (a position error per step, m) or rtol, not both");
+    if (in.has("tolerance_m")) {
+      sc.tolerance_m = in.child("tolerance_m").number();
+      const std::string why = tolerance_problem(sc.tolerance_m);
+      if (!why.empty()) in.child("tolerance_m").fail(why);
+      sc.integrator = tolerance_settings(sc.model, sc.tolerance_m);
+    }
     if (in.has("method")) {
       const std::string m = in.child("method").string();
       if (m == "adaptive") sc.integrator.method = IntegratorMethod::kDormandPrince45;
@@ -268,6 +276,9 @@ Scenario read_scenario(const nlohmann::json& doc, const std::string& base_dir) {
       else in.child("method").fail("unknown method '" + m + "' (expected adaptive or fixed)");
     }
     if (in.has("rtol")) {
+      // rtol alone: the relative control of before, with default_atol (no stated accuracy).
+      sc.tolerance_m = 0.0;
+      sc.integrator.atol = default_atol(sc.model);
       sc.integrator.rtol = in.child("rtol").positive();
       if (sc.integrator.rtol > 0.1) in.child("rtol").fail("rtol above 0.1 is no error control");
     }

@@ -22,7 +22,8 @@
 //   gravity_m_s2: [0, 0, 0]                # Table A.1: g = 0
 //   duration_s: 5
 //   output_dt_s: 0.005
-//   integrator: {method: adaptive, rtol: 1e-6, max_step_s: 0.005}   # or {method: fixed, dt_s: 1e-4}
+//   integrator: {method: adaptive, tolerance_m: 1e-6, max_step_s: 0.005}   # or {method: fixed, dt_s: 1e-4}
+//                                          # tolerance_m: accuracy.hpp; or rtol (relative, no stated accuracy)
 //
 // Default nominal contacts: for each finger the surface point on the ray from the object's
 // centre (at the target pose) towards the finger's base. Every check throws InputError naming
@@ -32,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "softgrasp/sim/accuracy.hpp"
 #include "softgrasp/sim/controller.hpp"
 #include "softgrasp/sim/integrator.hpp"
 #include "softgrasp/sim/simulator.hpp"
@@ -46,6 +48,9 @@ struct Scenario {
   std::vector<Eigen::VectorXd> q0, qd0;
   double duration_s = 5.0;
   double output_dt_s = 0.005;
+  /// integrator.tolerance_m (accuracy.hpp; default kDefaultTolerance_m); 0 when the file gives
+  /// rtol instead (the relative control, no stated accuracy).
+  double tolerance_m = kDefaultTolerance_m;
   IntegratorSettings integrator;
 };
 

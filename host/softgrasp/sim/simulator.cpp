@@ -117,6 +117,7 @@ void set_state(const SimModel& m, SimData& d, const RigidBodyState& object, cons
   }
   for (auto& c : d.caches) c = ContactCache{};
   d.ws.fsal_valid = false;
+  d.ws.g_valid = false;
   d.ws.h = 0.0;
   d.diag = SimDiagnostics{};
   d.diag.slipping.assign(k, false);
@@ -210,11 +211,50 @@ class SimOde final : public OdeSystem {
     last_y_ = y;
   }
 
-  // Projections after an accepted step (integrator.hpp): unit quaternion, the stick state onto
-  // the tangent plane and inside the friction cone (the excess is slip), inactive contacts
-  // released, the Hertz curvature re-taken; diagnostics.
+  // Located events (integrator.hpp): the controller's switches (its contact latch) first, then
+  // per contact its touch-down, g = delta_n (A.3's penetration, < 0 while apart): the step ends
+  // where the tip meets the surface and the next one begins the contact there (cache.onset).
+  int event_count() override { return d_.controller->event_count() + static_cast<int>(m_.hand.fingers.size()); }
+  bool events_armed() override { return true; }
+  void event_values(double t, const Eigen::VectorXd& y, double* g) override {
+    evaluate_at(t, y);
+    const int kc = d_.controller->event_count();
+    d_.controller->event_values(d_.ctl_in, g);
+    // A contact begun at a touch-down stays begun (no second event) until seen apart.
+    for (size_t i = 0; i < d_.contacts.size(); ++i)
+      g[kc + static_cast<int>(i)] = d_.caches[i].begun ? -1.0 : d_.contacts[i].delta_n_m;
+  }
+  void apply_event(int j, double t, Eigen::VectorXd& y) override {
+    const int kc = d_.controller->event_count();
+    if (j >= kc) {
+      d_.caches.at(static_cast<size_t>(j - kc)).onset = true;
+      d_.caches.at(static_cast<size_t>(j - kc)).begun = true;
+      last_t_ = std::numeric_limits<double>::quiet_NaN();  // the evaluation changes with the flag
+      return;
+    }
+    evaluate_at(t, y);
+    d_.controller->on_event(j, d_.ctl_in);
+  }
+  // A switch condition that already holds where an integration starts (a finger engaged from
+  // the start) fires there.
+  void start_events() {
+    if (!d_.controller->events_armed()) return;
+    const int kc = d_.controller->event_count();
+    std::vector<double> g(static_cast<size_t>(kc));
+    evaluate_at(d_.t_s, d_.y);
+    d_.controller->event_values(d_.ctl_in, g.data());
+    for (int j = 0; j < kc; ++j)
+      if (g[static_cast<size_t>(j)] >= 0.0) d_.controller->on_event(j, d_.ctl_in);
+  }
+
+  // After an accepted step (integrator.hpp): unit quaternion, the stick state onto the tangent
+  // plane, contacts seen apart released, the Hertz curvature re-taken; diagnostics.
   bool post_step(double t, Eigen::VectorXd& y) override {
     bool changed = false;
+    for (ContactCache& c : d_.caches) {  // the step after a touch-down is done
+      if (c.onset) last_t_ = std::numeric_limits<double>::quiet_NaN();
+      c.onset = false;
+    }
     const double qn = y.segment<4>(3).norm();
     if (std::fabs(qn - 1.0) > 1e-9) {
       y.segment<4>(3) /= qn;
@@ -223,7 +263,8 @@ class SimOde final : public OdeSystem {
     // d_.contacts must be those at (t, y). Dormand-Prince's last stage was evaluated exactly
     // there (FSAL) unless the quaternion was just renormalised or t was rounded onto t_end:
     // evaluate again only then (and always after an RK4 step, whose last stage is elsewhere).
-    if (changed || !(t == last_t_ && y.size() == last_y_.size() && y == last_y_)) eval_rhs(m_, d_, t, y, nullptr);
+    if (changed) last_t_ = std::numeric_limits<double>::quiet_NaN();
+    evaluate_at(t, y);
     const RigidBodyState obj = unpack_rigid_body(y.data());
     const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
     for (size_t i = 0; i < m_.hand.fingers.size(); ++i) {
@@ -231,6 +272,7 @@ class SimOde final : public OdeSystem {
       auto u = y.segment<3>(m_.c_offset[i]);
       double& theta = y[m_.c_offset[i] + 4];
       if (!c.active) {
+        d_.caches[i].begun = false;
         if (u.squaredNorm() > 0.0 || theta != 0.0) {
           u.setZero();
           theta = 0.0;
@@ -248,22 +290,11 @@ class SimOde final : public OdeSystem {
       d_.diag.peak_p0_Pa[i] = std::max(d_.diag.peak_p0_Pa[i], c.p0_Pa);
       const Eigen::Vector3d n_B = R0.transpose() * c.n_in_W;
       Eigen::Vector3d ut = u - u.dot(n_B) * n_B;
-      // The elastic states back onto the combined limit surface (contact_model.hpp):
-      // |z| = sqrt( (k_t |u| / (mu P))^2 + (k_tor theta / T_cone)^2 ) <= 1, radially; the
-      // tangential excess is slip.
-      const double mu = m_.pairs[i].mu >= 0.0 ? m_.pairs[i].mu : m_.contact.mu;
-      const double cone = mu * c.P_elastic_N;
-      const double za = cone > 0.0 ? c.kt_N_per_m / cone : 0.0;
-      const double zb = c.T_max_Nm > 0.0 ? c.k_tor_Nm_per_rad / c.T_max_Nm : 0.0;
+      // No projection onto the limit surface here (until issue 22 the states were returned
+      // radially onto |z| <= 1 after each step, outside the error control): the stick-slip law
+      // keeps |z| <= 1 in the ODE itself (contact_model.cpp), so its error is estimated.
       const double un = ut.norm();
-      const double z = std::hypot(za * un, zb * theta);
-      if (z > 1.0) {
-        y[m_.c_offset[i] + 3] += un * (1.0 - 1.0 / z);
-        ut /= z;
-        u = ut;
-        theta /= z;
-        changed = true;
-      } else if (std::fabs(u.dot(n_B)) > 1e-3 * un + 1e-12) {
+      if (std::fabs(u.dot(n_B)) > 1e-3 * un + 1e-12) {
         // Keep u tangential. Its normal part never enters the forces (contact_model.cpp uses
         // u - (u.n) n), so the round-off-sized part the turning normal leaves each step is left
         // alone: removing it would change y, and the next step would lose FSAL's free stage.
@@ -282,6 +313,14 @@ class SimOde final : public OdeSystem {
   }
 
  private:
+  // d_ (contacts, controller input) at (t, y): evaluated unless the last evaluation was there.
+  void evaluate_at(double t, const Eigen::VectorXd& y) {
+    if (t == last_t_ && y.size() == last_y_.size() && y == last_y_) return;
+    eval_rhs(m_, d_, t, y, nullptr);
+    last_t_ = t;
+    last_y_ = y;
+  }
+
   const SimModel& m_;
   SimData& d_;
   double last_t_ = std::numeric_limits<double>::quiet_NaN();  ///< where d_ was last evaluated
@@ -294,7 +333,16 @@ IntegrateStatus advance_to(const SimModel& m, SimData& d, double t_end) {
   if (d.y.size() != m.n_state) throw std::invalid_argument("simulator data does not match the model (make_sim_data)");
   if (!(t_end >= d.t_s)) return IntegrateStatus::kOk;
   SimOde ode(m, d);
+  if (!d.ws.g_valid) ode.start_events();
   return integrate(ode, d.t_s, d.y, t_end, d.settings, d.ws, d.stats);
+}
+
+IntegrateStatus advance_sampled(const SimModel& m, SimData& d, double t_end, DenseSampler& sampler) {
+  if (d.y.size() != m.n_state) throw std::invalid_argument("simulator data does not match the model (make_sim_data)");
+  if (!(t_end >= d.t_s)) return IntegrateStatus::kOk;
+  SimOde ode(m, d);
+  if (!d.ws.g_valid) ode.start_events();
+  return integrate(ode, d.t_s, d.y, t_end, d.settings, d.ws, d.stats, &sampler);
 }
 
 void evaluate(const SimModel& m, SimData& d) { eval_rhs(m, d, d.t_s, d.y, &d.dy); }
@@ -310,8 +358,8 @@ Eigen::VectorXd finger_qd(const SimModel& m, const SimData& d, int i) {
 Eigen::Vector3d stick_state_B(const SimModel& m, const SimData& d, int i) { return d.y.segment<3>(m.c_offset.at(i)); }
 double slip_distance_m(const SimModel& m, const SimData& d, int i) { return d.y[m.c_offset.at(i) + 3]; }
 
-double total_energy(const SimModel& m, SimData& d) {
-  eval_rhs(m, d, d.t_s, d.y, nullptr);
+double total_energy(const SimModel& m, SimData& d, bool evaluated) {
+  if (!evaluated) eval_rhs(m, d, d.t_s, d.y, nullptr);
   const RigidBodyState obj = unpack_rigid_body(d.y.data());
   double E = kinetic_energy(m.object.body, obj) - m.object.body.mass_kg * m.g_W_m_s2.dot(obj.p_W_m);
   for (size_t i = 0; i < m.hand.fingers.size(); ++i) {

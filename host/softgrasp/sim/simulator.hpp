@@ -132,6 +132,9 @@ void set_state(const SimModel& m, SimData& d, const RigidBodyState& object, cons
 
 /// Advances to t_end_s (exactly) with the data's integrator settings.
 IntegrateStatus advance_to(const SimModel& m, SimData& d, double t_end_s);
+/// The same, delivering (t, y) at the sampler's times from the steps' interpolants
+/// (integrator.hpp's dense output): output sampling that does not shorten the steps.
+IntegrateStatus advance_sampled(const SimModel& m, SimData& d, double t_end_s, DenseSampler& sampler);
 /// One increment dt_s (fixed-step use by a real-time plant: step(dt) each tick).
 inline IntegrateStatus step(const SimModel& m, SimData& d, double dt_s) { return advance_to(m, d, d.t_s + dt_s); }
 
@@ -146,6 +149,7 @@ double slip_distance_m(const SimModel& m, const SimData& d, int contact);
 
 /// Mechanical energy: kinetic + gravitational of every body + elastic energy stored in the
 /// contacts [J]. Conserved when there is no damping, friction, controller or load.
-double total_energy(const SimModel& m, SimData& d);
+/// evaluated: d already holds the evaluation at its state (evaluate()), so none is repeated.
+double total_energy(const SimModel& m, SimData& d, bool evaluated = false);
 
 }  // namespace softgrasp

@@ -1,5 +1,6 @@
 #include "softgrasp/sim/timeseries.hpp"
 
+#include <charconv>
 #include <cstdio>
 
 namespace softgrasp {
@@ -27,8 +28,8 @@ std::vector<std::string> timeseries_columns(const SimModel& m, const SimData& d)
 }
 
 std::vector<double> timeseries_row(const SimModel& m, SimData& d) {
-  const double E = total_energy(m, d);
   evaluate(m, d);
+  const double E = total_energy(m, d, true);
   const RigidBodyState o = object_state(m, d);
   std::vector<double> r = {d.t_s,        o.p_W_m.x(),  o.p_W_m.y(),     o.p_W_m.z(),     o.q_WB.w(),
                            o.q_WB.x(),   o.q_WB.y(),   o.q_WB.z(),      o.v_W_m_s.x(),   o.v_W_m_s.y(),
@@ -67,11 +68,14 @@ std::string csv_header(const std::vector<std::string>& columns) {
 
 std::string csv_row(const std::vector<double>& row) {
   std::string s;
+  s.reserve(16 * row.size());
   char buf[32];
   for (size_t i = 0; i < row.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%.9g", row[i]);
+    // std::to_chars with a precision is printf's %.9g (C++17 [charconv.to.chars]), without its
+    // locale and format parsing: a third of the CSV's cost.
+    const auto r = std::to_chars(buf, buf + sizeof buf, row[i], std::chars_format::general, 9);
     if (i) s += ',';
-    s += buf;
+    s.append(buf, r.ptr);
   }
   return s + "\n";
 }

@@ -100,6 +100,7 @@ static void bad_scenarios_exit_2_naming_the_field(void**) {
       {"  object: {position_m: [0.0, 0.2, 0.1]}", "  object: {position_m: [0.0, 0.2]}", "initial.object.position_m"},
       {"gravity_m_s2: [0, 0, 0]", "gravity: [0, 0, 0]", "gravity"},
       {"integrator: {method: adaptive", "integrator: {method: implicit", "integrator.method"},
+      {"tolerance_m: 1.0e-", "tolerance_m: -1.0e-", "integrator.tolerance_m"},
       {"mu: 1.0 ", "mu: -1.0 ", "contact.mu"},
       {"latch_position: false,", "latch_position: 3,", "controller.engage.latch_position"},
       {"penetration_approach_m: 0.05}", "penetration_approach_m: -0.05}", "controller.engage.penetration_approach_m"},
@@ -125,6 +126,17 @@ static void bad_scenarios_exit_2_naming_the_field(void**) {
   assert_int_equal(run("sim " + kProposal).code, 2);
   // Missing file.
   assert_int_equal(run("sim " + scratch() + "/none.yaml --out " + scratch() + "/bad").code, 2);
+  // A tolerance that is no accuracy (accuracy.hpp's [1e-9, 1e-3] m), and one beside a fixed step.
+  for (const char* bad : {"0", "-1e-6", "0.01", "nan", "1e-10"}) {
+    const Run t = run("sim " + kProposal + " --out " + scratch() + "/bad --tolerance-m " + bad);
+    SG_ASSERT_TRUE_MSG(t.code == 2, "--tolerance-m %s: exit %d (%s)", bad, t.code, t.err.c_str());
+    SG_ASSERT_TRUE_MSG(t.err.find("--tolerance-m") != std::string::npos, "message '%s' does not name --tolerance-m",
+                       t.err.c_str());
+  }
+  const Run t = run("sim " + kProposal + " --out " + scratch() + "/bad --tolerance-m 1e-6 --dt 1e-4");
+  assert_int_equal(t.code, 2);
+  assert_true(t.err.find("--tolerance-m") != std::string::npos && t.err.find("--dt") != std::string::npos);
+  assert_int_equal(run("sim --hold " + scratch() + "/none.json --tolerance-m 0").code, 2);
 }
 
 static void hold_test_exit_codes_and_json(void**) {

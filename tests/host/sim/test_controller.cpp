@@ -135,13 +135,26 @@ static void latch_keeps_nominal_normal_and_position_point(void**) {
   in.fingers = {f};
   GripController c(p);
   ControlOutput out;
+  // The latch is an event (integrator.hpp): g = s - 1/2 while not latched, located by the
+  // integrator, then on_event; compute() alone never latches.
+  assert_int_equal(c.event_count(), 1);
+  assert_true(c.events_armed());
+  const double s = smooth_step(1e-3, 2e3);
+  double g = 0;
+  c.event_values(in, &g);
+  SG_ASSERT_NEAR(g, s - 0.5, 1e-12);
   c.compute(in, out);
+  assert_false(c.latched()[0]);
+  c.on_event(0, in);
   assert_true(c.latched()[0]);
+  assert_false(c.events_armed());
+  c.event_values(in, &g);
+  SG_ASSERT_NEAR(g, -1.0, 0);
+  c.compute(in, out);
   SG_ASSERT_NEAR((c.params().r_B_m[0] - touch).norm(), 0.0, 1e-6);
   SG_ASSERT_NEAR((c.params().n_in_B[0] - Eigen::Vector3d(-1, 0, 0)).norm(), 0.0, 1e-12);
   // s = smooth_step(1e-3, 2000) = 0.982. A.9 on the latched point with the nominal normal:
   // ft = tip + R n = tip - (0.01, 0, 0); e = touch + 0.1 (-1, 0, 0) - ft.
-  const double s = smooth_step(1e-3, 2e3);
   const Eigen::Vector3d ft = f.tip_W_m - Eigen::Vector3d(0.01, 0, 0);
   const Eigen::Vector3d e = touch + Eigen::Vector3d(-0.1, 0, 0) - ft;
   // A.11 on the nominal point: cp_des - cp = (0.05, 0, -0.1) - (0.05, 0, 0) = (0, 0, -0.1).
@@ -151,6 +164,7 @@ static void latch_keeps_nominal_normal_and_position_point(void**) {
   p.latch_normal = true;
   p.latch_position = true;
   GripController d(p);
+  d.on_event(0, in);
   d.compute(in, out);
   SG_ASSERT_NEAR((d.params().n_in_B[0] + touch.normalized()).norm(), 0.0, 1e-6);
   const Eigen::Vector3d e2 = touch - 0.1 * touch.normalized() - (f.tip_W_m - 0.01 * touch.normalized());

@@ -6,6 +6,7 @@
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/common/strfmt.hpp"
+#include "softgrasp/io/document.hpp"
 #include "softgrasp/sim/hold_test.hpp"
 
 using namespace softgrasp;
@@ -215,6 +216,37 @@ static void a_load_that_spins_the_object_is_stopped_and_named(void**) {
   SG_ASSERT_TRUE_MSG(c.kind == ChildOutcome::kReturned, "the spinning load: %s", c.describe().c_str());
 }
 
+// The demo's plan (`make demo`: examples/apple_plan.yaml planned, 52 loads) at the default
+// tolerance and 10 x tighter (accuracy.hpp): the same verdict for every load, and all held as the
+// demo prints.
+static void demo_verdicts_do_not_change_with_a_tighter_tolerance(void**) {
+  char tmpl[] = "/tmp/softgrasp-hold-XXXXXX";
+  const char* dir = mkdtemp(tmpl);
+  assert_non_null(dir);
+  const std::string plan = std::string(dir) + "/apple_plan.json";
+  const std::string cmd = std::string(SOFTGRASP_BIN) + " plan " + SOFTGRASP_EXAMPLES + "/apple_plan.yaml --out " + plan + " > /dev/null";
+  assert_int_equal(std::system(cmd.c_str()), 0);
+  const nlohmann::json doc = load_document(plan);
+  std::system(("rm -rf " + std::string(dir)).c_str());
+  HoldOptions o;
+  const HoldReport a = run_hold_test(make_hold_rig(doc, o));
+  o.tolerance_m = 0.1 * kDefaultTolerance_m;
+  const HoldReport b = run_hold_test(make_hold_rig(doc, o));
+  assert_int_equal(a.loads.size(), 52);
+  assert_int_equal(b.loads.size(), a.loads.size());
+  int held = 0;
+  double worst_m = 0;
+  for (size_t i = 0; i < a.loads.size(); ++i) {
+    SG_ASSERT_TRUE_MSG(a.loads[i].held == b.loads[i].held, "load %s: held %d at %g m, %d at %g m",
+                       a.loads[i].label.c_str(), a.loads[i].held, kDefaultTolerance_m, b.loads[i].held, o.tolerance_m);
+    held += a.loads[i].held ? 1 : 0;
+    worst_m = std::max(worst_m, std::fabs(a.loads[i].displacement_m - b.loads[i].displacement_m));
+  }
+  std::printf("demo plan: %d / %zu held at %g m (%ld steps) and %g m (%ld steps); displacements differ by <= %.2e m\n",
+              held, a.loads.size(), kDefaultTolerance_m, a.steps, o.tolerance_m, b.steps, worst_m);
+  assert_int_equal(held, 52);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(a_plan_with_enough_grip_holds),
@@ -225,6 +257,7 @@ int main(void) {
       cmocka_unit_test(preload_sets_the_setpoints),
       cmocka_unit_test(the_prediction_stands_beside_the_verdict),
       cmocka_unit_test(a_load_that_spins_the_object_is_stopped_and_named),
+      cmocka_unit_test(demo_verdicts_do_not_change_with_a_tighter_tolerance),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

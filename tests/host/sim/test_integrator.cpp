@@ -1,4 +1,5 @@
-// Tests for sim/integrator: Dormand-Prince error control and RK4's fourth order.
+// Tests for sim/integrator: Dormand-Prince error control and RK4's fourth order, located events,
+// dense output.
 #include "sg_test.hpp"
 
 #include "softgrasp/sim/integrator.hpp"
@@ -68,11 +69,91 @@ static void stops_exactly_at_the_end_time(void**) {
   SG_ASSERT_NEAR(y[0], std::cos(0.3), 1e-6);
 }
 
+namespace {
+// x' = r with r = 1 until x reaches 0.3, then r = 2 (an event: the right-hand side switches):
+// x(1) = 0.3 + 2 (1 - 0.3) = 1.7, the switch at t = 0.3.
+struct Switch final : OdeSystem {
+  double rate = 1.0, switched_at = -1.0;
+  void rhs(double, const Eigen::VectorXd&, Eigen::VectorXd& dy) override {
+    dy.resize(1);
+    dy[0] = rate;
+  }
+  int event_count() override { return 1; }
+  bool events_armed() override { return rate == 1.0; }
+  void event_values(double, const Eigen::VectorXd& y, double* g) override { g[0] = rate == 1.0 ? y[0] - 0.3 : -1.0; }
+  void apply_event(int j, double t, Eigen::VectorXd&) override {
+    assert_int_equal(j, 0);
+    rate = 2.0;
+    switched_at = t;
+  }
+};
+
+double switched_end(IntegratorSettings s, Switch& sys, IntegratorStats& st) {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+  double t = 0;
+  IntegratorWorkspace ws;
+  assert_true(integrate(sys, t, y, 1.0, s, ws, st) == IntegrateStatus::kOk);
+  return y[0];
+}
+}  // namespace
+
+// The switch is located inside the step (steps of 0.25 s and 0.07 s do not end at 0.3 s): the
+// end is exact to round-off, where switching at the step's end would be off by up to a step.
+static void events_are_located_inside_the_step(void**) {
+  IntegratorSettings s;
+  s.h_init_s = 0.25;
+  s.h_max_s = 0.25;
+  Switch a;
+  IntegratorStats st;
+  SG_ASSERT_NEAR(switched_end(s, a, st), 1.7, 1e-9);
+  SG_ASSERT_NEAR(a.switched_at, 0.3, 1e-9);
+  assert_int_equal(st.events, 1);
+  s.method = IntegratorMethod::kRk4Fixed;
+  s.fixed_dt_s = 0.07;
+  Switch b;
+  IntegratorStats st2;
+  SG_ASSERT_NEAR(switched_end(s, b, st2), 1.7, 1e-9);
+  SG_ASSERT_NEAR(b.switched_at, 0.3, 1e-9);
+  assert_int_equal(st2.events, 1);
+}
+
+// Dense output: samples every 0.01 s from steps of up to 0.5 s, against cos(w t); the step count
+// is the one without sampling (sampling does not shorten the steps) and below half the samples'.
+static void dense_output_samples_without_shortening_steps(void**) {
+  IntegratorSettings s;
+  s.h_max_s = 0.5;
+  s.rtol = 1e-7;
+  s.atol = Eigen::VectorXd::Constant(2, 1e-9);
+  Oscillator o;
+  Eigen::VectorXd y(2);
+  y << 1.0, 0.0;
+  double t = 0;
+  IntegratorWorkspace ws;
+  IntegratorStats st;
+  DenseSampler sp;
+  sp.dt_s = 0.01;
+  double worst = 0;
+  sp.sample = [&](double ts, const Eigen::VectorXd& ys) { worst = std::max(worst, std::fabs(ys[0] - std::cos(o.w * ts))); };
+  assert_true(integrate(o, t, y, 2.0, s, ws, st, &sp) == IntegrateStatus::kOk);
+  assert_int_equal(sp.delivered, 200);
+  assert_true(worst < 1e-4);  // the cubic interpolant's O(h^4) (h ~ 0.1 s here)
+  Eigen::VectorXd y2(2);
+  y2 << 1.0, 0.0;
+  double t2 = 0;
+  IntegratorWorkspace ws2;
+  IntegratorStats st2;
+  assert_true(integrate(o, t2, y2, 2.0, s, ws2, st2) == IntegrateStatus::kOk);
+  assert_int_equal(st.accepted, st2.accepted);
+  SG_ASSERT_TRUE_MSG(st.accepted < sp.delivered / 2, "%ld steps for %ld samples", st.accepted, sp.delivered);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(adaptive_meets_its_tolerance),
       cmocka_unit_test(rk4_is_fourth_order),
       cmocka_unit_test(stops_exactly_at_the_end_time),
+      cmocka_unit_test(events_are_located_inside_the_step),
+      cmocka_unit_test(dense_output_samples_without_shortening_steps),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -41,7 +41,11 @@ static void defaults_are_the_documented_ones(void**) {
   SG_ASSERT_NEAR(sc.duration_s, 5.0, 0);
   SG_ASSERT_NEAR(sc.output_dt_s, 0.005, 0);
   assert_true(sc.integrator.method == IntegratorMethod::kDormandPrince45);
-  SG_ASSERT_NEAR(sc.integrator.rtol, 1e-6, 0);
+  // Default accuracy: tolerance_m (accuracy.hpp), an absolute control, 1e-8 m -> default_atol.
+  SG_ASSERT_NEAR(sc.tolerance_m, kDefaultTolerance_m, 0);
+  SG_ASSERT_NEAR(sc.integrator.rtol, 0, 0);
+  SG_ASSERT_NEAR(sc.integrator.atol[0], kDefaultTolerance_m, 1e-12 * kDefaultTolerance_m);
+  SG_ASSERT_NEAR(sc.integrator.atol[7], 10 * kDefaultTolerance_m, 1e-10 * kDefaultTolerance_m);  // object velocity /s
   SG_ASSERT_NEAR(sc.integrator.h_max_s, 5e-3, 0);
   SG_ASSERT_NEAR(sc.integrator.fixed_dt_s, 1e-4, 0);
   assert_int_equal(sc.integrator.atol.size(), sc.model.n_state);
@@ -205,6 +209,10 @@ static void bad_fields_are_named(void**) {
   expect_input_error(r, R"({"integrator": {"max_step_s": 0}})", "integrator.max_step_s", "> 0");
   expect_input_error(r, R"({"integrator": {"dt_s": -1e-4}})", "integrator.dt_s", "> 0");
   expect_input_error(r, R"({"integrator": {"order": 4}})", "integrator.order", "unknown field");
+  expect_input_error(r, R"({"integrator": {"tolerance_m": 0}})", "integrator.tolerance_m", "must be in [1e-09, 0.001] m");
+  expect_input_error(r, R"({"integrator": {"tolerance_m": 0.01}})", "integrator.tolerance_m", "must be in");
+  expect_input_error(r, R"({"integrator": {"tolerance_m": "fine"}})", "integrator.tolerance_m", "number");
+  expect_input_error(r, R"({"integrator": {"tolerance_m": 1e-6, "rtol": 1e-6}})", "integrator.rtol", "not both");
 }
 
 static void relative_hand_file_is_resolved_against_the_scenario(void**) {
