@@ -90,9 +90,9 @@ bench: build
 	@echo
 	$(BUILD)/bench/bench_qemu_relay $(BUILD)
 	@echo
-	$(BUILD)/bench/bench_sim examples/sim_proposal_llr.yaml
+	$(BUILD)/bench/bench_sim examples/sim_proposal_llr.yaml 5 $(SOFTGRASP)
 	@echo
-	$(BUILD)/bench/bench_sim_accuracy examples/sim_proposal_llr.yaml 5 $(SOFTGRASP)
+	$(BUILD)/bench/bench_sim_accuracy examples/sim_proposal_llr.yaml 5
 	@echo
 	$(BUILD)/bench/bench_plant
 	@echo

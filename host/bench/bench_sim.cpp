@@ -1,50 +1,91 @@
-// Benchmark of the dynamic grasp simulator on the proposal's scenario (appendix A.5,
-// examples/sim_proposal_llr.yaml): real-time factor of 5 s simulated (median of runs, one core),
-// against the goal of 200x; and a step-size convergence figure: with fixed RK4 steps, the error
-// of the object's position at t_conv against a tight adaptive reference, at dt and dt/2 (the
-// ratio shows the order), plus the adaptive integrator's accepted steps.
-// Usage: bench_sim [SCENARIO] [RUNS]
+// Speed at a stated accuracy of the dynamic grasp simulator on the proposal's scenario
+// (appendix A.5, examples/sim_proposal_llr.yaml, 5 s simulated; issue 22).
+//
+// The accuracy is the end point's error (the object's centre at t_end) against a converged
+// reference measured here: the adaptive integrator at the smallest tolerance (accuracy.hpp's
+// kMinTolerance_m), its spread shown against 10 x that. Per method: error, accepted steps,
+// evaluations, the integrator's CPU (median of RUNS) as a real-time factor, and its ratio to the
+// baseline measured in the same run: fixed RK4 at 1.6 ms, the route to ~1e-5 m before issue 22.
+// Goal (issue 22): >= 300 x real time at 1e-5 m for the integrator alone.
+//
+// With SOFTGRASP_BIN, the whole `softgrasp sim` process at the 1e-5 m tolerance (CPU of the
+// child, median of RUNS; wall beside it) against the integrator alone (goal: within 2 x), and
+// what it spends outside the integrator: the rows of the CSV (the in-process sampled run, as
+// cmd_sim.cpp makes them), the fixed cost of a process (start-up, scenario, writing: the same
+// command at --duration 1e-3) and the figure (with it, 3 runs).
+// Usage: bench_sim [SCENARIO] [RUNS] [SOFTGRASP_BIN]
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <ctime>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "corpus/sim_run.hpp"
 #include "softgrasp/io/document.hpp"
-#include "softgrasp/sim/scenario_input.hpp"
+#include "softgrasp/sim/accuracy.hpp"
 
 using namespace softgrasp;
 
 namespace {
 
-double cpu_s() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
+constexpr double kGoalTolerance_m = 1e-5;
+constexpr double kGoalRealTime = 300.0;
 
-struct Result {
-  double wall_s = 0, cpu_s = 0;
-  Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  IntegratorStats stats;
+struct Timed {
+  SimRun last;
+  double cpu_s = 0, wall_s = 0;  // medians
 };
 
-Result simulate(const Scenario& sc, const IntegratorSettings& set, double T) {
-  auto ctl = std::make_shared<GripController>(sc.grip);
-  SimData d = make_sim_data(sc.model, ctl);
-  d.settings = set;
-  set_state(sc.model, d, sc.initial_object, sc.q0, sc.qd0);
-  const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = cpu_s();
-  const IntegrateStatus st = advance_to(sc.model, d, T);
-  Result r;
-  r.cpu_s = cpu_s() - c0;
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (st != IntegrateStatus::kOk) std::fprintf(stderr, "integration stopped: %s\n", to_string(st));
-  r.p = object_state(sc.model, d).p_W_m;
-  r.stats = d.stats;
-  return r;
+Timed timed(const std::vector<SimRun>& rs) {
+  Timed t;
+  std::vector<double> c, w;
+  for (const SimRun& r : rs) {
+    c.push_back(r.cpu_s);
+    w.push_back(r.wall_s);
+  }
+  t.last = rs.back();
+  t.cpu_s = median_of(c);
+  t.wall_s = median_of(w);
+  if (t.last.status != IntegrateStatus::kOk) std::fprintf(stderr, "integration stopped: %s\n", to_string(t.last.status));
+  return t;
+}
+
+template <class F>
+Timed repeat(int runs, F f) {
+  std::vector<SimRun> rs;
+  for (int i = 0; i < runs; ++i) rs.push_back(f());
+  return timed(rs);
+}
+
+double children_cpu_s() {
+  rusage u;
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+struct Proc {
+  double cpu_s = 0, wall_s = 0;  // medians
+};
+
+// The command's wall time and the CPU of everything it ran (the shell, softgrasp, the plot
+// child: RUSAGE_CHILDREN counts the waited-for descendants), median of runs.
+Proc process(const std::string& cmd, int runs) {
+  std::vector<double> c, w;
+  for (int i = 0; i < runs; ++i) {
+    const double c0 = children_cpu_s();
+    const auto t0 = std::chrono::steady_clock::now();
+    const int rc = std::system(cmd.c_str());
+    w.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    c.push_back(children_cpu_s() - c0);
+    if (rc != 0) std::fprintf(stderr, "'%s' exited %d\n", cmd.c_str(), WIFEXITED(rc) ? WEXITSTATUS(rc) : rc);
+  }
+  return {median_of(c), median_of(w)};
 }
 
 }  // namespace
@@ -52,53 +93,96 @@ Result simulate(const Scenario& sc, const IntegratorSettings& set, double T) {
 int main(int argc, char** argv) {
   const std::string file = argc > 1 ? argv[1] : std::string("examples/sim_proposal_llr.yaml");
   const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  const std::string bin = argc > 3 ? argv[3] : std::string();
   const Scenario sc = read_scenario(load_document(file), "");
-  const double T = 5.0;
+  const double T = sc.duration_s;
+  const double h_max = sc.integrator.h_max_s;
+  auto at = [&](double tol) {
+    IntegratorSettings s = tolerance_settings(sc.model, tol);
+    s.h_max_s = h_max;
+    return s;
+  };
 
-  std::vector<double> walls, cpus;
-  Result last;
-  for (int i = 0; i < runs; ++i) {
-    last = simulate(sc, sc.integrator, T);
-    walls.push_back(last.wall_s);
-    cpus.push_back(last.cpu_s);
-  }
-  std::sort(walls.begin(), walls.end());
-  std::sort(cpus.begin(), cpus.end());
-  const double med = walls[walls.size() / 2], med_cpu = cpus[cpus.size() / 2];
-  std::printf("proposal scenario (%s), %.0f s simulated, %d runs\n", file.c_str(), T, runs);
-  std::printf("  adaptive Dormand-Prince 5(4), tolerance %g m: median %.4f s wall, %.4f s CPU\n", sc.tolerance_m, med, med_cpu);
-  std::printf("  real-time factor %.1fx wall, %.1fx CPU (goal 200x on one core: %s)\n", T / med, T / med_cpu,
-              T / med_cpu >= 200 ? "met" : "NOT met");
-  std::printf("  steps %ld accepted, %ld rejected, %ld evaluations (%.2f us per evaluation)\n", last.stats.accepted,
-              last.stats.rejected, last.stats.rhs_evals, 1e6 * med_cpu / static_cast<double>(last.stats.rhs_evals));
-  std::printf("  object at t = 5 s: (%.5f, %.5f, %.5f) m\n\n", last.p.x(), last.p.y(), last.p.z());
+  const SimRun ref = run_sim_scenario(sc, at(kMinTolerance_m), T);
+  const SimRun ref10 = run_sim_scenario(sc, at(10 * kMinTolerance_m), T);
+  const double spread = (ref10.p_W_m - ref.p_W_m).norm();
+  std::printf("sim: speed at accuracy, proposal scenario (%s), %.3g s simulated, median of %d runs\n", file.c_str(), T,
+              runs);
+  std::printf("  reference: adaptive at %g m (%ld steps), object at (%.6f, %.6f, %.6f) mm; at %g m it differs by %.2e m\n",
+              kMinTolerance_m, ref.stats.accepted, 1e3 * ref.p_W_m.x(), 1e3 * ref.p_W_m.y(), 1e3 * ref.p_W_m.z(),
+              10 * kMinTolerance_m, spread);
 
-  // Step-size convergence over the approach and first contact (t = 1.5 s): the error of a
-  // fixed RK4 step dt estimated against dt/2, e(dt) = |x(dt) - x(dt/2)|; for a 4th-order
-  // method e(dt)/e(dt/2) -> 16 while the solution is smooth (contact onsets and the stick-slip
-  // switches lower it: they are where the adaptive control spends its steps).
-  const double Tc = 1.5;
-  std::printf("step-size convergence: object position at t = %.1f s, fixed RK4, error at dt against dt/2\n", Tc);
-  std::printf("  %-12s %-16s %-18s %-10s\n", "dt [s]", "|x(dt)-x(dt/2)|", "ratio to next dt", "CPU [s]");
-  std::vector<double> dts = {1.6e-3, 8e-4, 4e-4, 2e-4, 1e-4};
-  std::vector<Result> rs;
-  for (double dt : dts) {
-    IntegratorSettings f = sc.integrator;
-    f.method = IntegratorMethod::kRk4Fixed;
-    f.fixed_dt_s = dt;
-    rs.push_back(simulate(sc, f, Tc));
+  IntegratorSettings rk4 = sc.integrator;
+  rk4.method = IntegratorMethod::kRk4Fixed;
+  rk4.fixed_dt_s = 1.6e-3;
+  const Timed base = repeat(runs, [&] { return run_sim_scenario(sc, rk4, T); });
+  std::printf("  %-36s %-11s %-8s %-11s %-10s %-10s %-10s %s\n", "integrator alone", "error [m]", "steps", "evaluations",
+              "CPU [s]", "real time", "wall", "speed vs baseline");
+  auto row = [&](const char* name, const Timed& r) {
+    std::printf("  %-36s %-11.3e %-8ld %-11ld %-10.4f %-10s %-10s %.2fx\n", name, (r.last.p_W_m - ref.p_W_m).norm(),
+                r.last.stats.accepted, r.last.stats.rhs_evals, r.cpu_s, (std::to_string(static_cast<long>(T / r.cpu_s)) + "x").c_str(),
+                (std::to_string(static_cast<long>(T / r.wall_s)) + "x").c_str(), base.cpu_s / r.cpu_s);
+  };
+  row("baseline: fixed RK4, 1.6 ms", base);
+  std::vector<std::pair<double, Timed>> ad;
+  for (double tol : {1e-3, 1e-4, kGoalTolerance_m, sc.tolerance_m > 0 ? sc.tolerance_m : 1e-6}) {
+    bool seen = false;
+    for (const auto& a : ad) seen = seen || a.first == tol;
+    if (seen) continue;
+    ad.emplace_back(tol, repeat(runs, [&] { return run_sim_scenario(sc, at(tol), T); }));
+    char name[64];
+    std::snprintf(name, sizeof name, "adaptive DP5(4), tolerance %.0e m%s", tol, tol == sc.tolerance_m ? "*" : "");
+    row(name, ad.back().second);
   }
-  std::vector<double> err;
-  for (size_t i = 0; i + 1 < rs.size(); ++i) err.push_back((rs[i].p - rs[i + 1].p).norm());
-  for (size_t i = 0; i < err.size(); ++i) {
-    if (i + 1 < err.size() && err[i + 1] > 0)
-      std::printf("  %-12.1e %-16.3e %-18.2f %-10.4f\n", dts[i], err[i], err[i] / err[i + 1], rs[i].cpu_s);
-    else
-      std::printf("  %-12.1e %-16.3e %-18s %-10.4f\n", dts[i], err[i], "-", rs[i].cpu_s);
-  }
-  const Result r_ad = simulate(sc, sc.integrator, Tc);
-  std::printf("  adaptive (tolerance %g m): |x - x(RK4 %.0e)| = %.3e m with %ld accepted steps (%ld rejected), %.4f s CPU\n",
-              sc.tolerance_m, dts.back(), (r_ad.p - rs.back().p).norm(), r_ad.stats.accepted, r_ad.stats.rejected,
-              r_ad.cpu_s);
+  std::printf("  (* the scenario file's tolerance)\n");
+  const Timed* goal = nullptr;
+  for (const auto& a : ad)
+    if (a.first == kGoalTolerance_m) goal = &a.second;
+  const double goal_rt = T / goal->cpu_s, goal_err = (goal->last.p_W_m - ref.p_W_m).norm();
+  std::printf("sim: integrator at tolerance %.0e m: %.0fx real time (CPU), end-point error %.2e m "
+              "(goal %.0fx: %s); %.2fx the baseline's speed at %.2fx its error\n",
+              kGoalTolerance_m, goal_rt, goal_err, kGoalRealTime, goal_rt >= kGoalRealTime ? "met" : "NOT met",
+              base.cpu_s / goal->cpu_s, goal_err / (base.last.p_W_m - ref.p_W_m).norm());
+  // The loosest tolerance whose measured error is within 1e-5 m: the speed at that accuracy.
+  const Timed* loosest = nullptr;
+  double loosest_tol = 0;
+  for (const auto& a : ad)
+    if ((a.second.last.p_W_m - ref.p_W_m).norm() <= kGoalTolerance_m && a.first > loosest_tol) {
+      loosest = &a.second;
+      loosest_tol = a.first;
+    }
+  if (loosest)
+    std::printf("sim: error <= %.0e m measured from tolerance %.0e m on: %.0fx real time (CPU, goal %.0fx: %s)\n",
+                kGoalTolerance_m, loosest_tol, T / loosest->cpu_s, kGoalRealTime,
+                T / loosest->cpu_s >= kGoalRealTime ? "met" : "NOT met");
+
+  if (bin.empty()) return 0;
+  // The whole process at the goal tolerance, and its parts.
+  const Timed rows = repeat(runs, [&] { return run_sim_scenario_sampled(sc, at(kGoalTolerance_m), T, sc.output_dt_s); });
+  const std::string dir = "/tmp/bench_sim." + std::to_string(getpid());
+  char tol_arg[32];
+  std::snprintf(tol_arg, sizeof tol_arg, "%g", kGoalTolerance_m);
+  const std::string cmd = bin + " sim " + file + " --out " + dir + " --tolerance-m " + tol_arg;
+  const Proc plain = process(cmd + " --no-figure > /dev/null", runs);
+  const Proc fixed = process(cmd + " --no-figure --duration 1e-3 > /dev/null", runs);
+  const Proc fig = process(cmd + " > /dev/null", std::min(runs, 3));
+  std::system(("rm -rf " + dir).c_str());
+  std::printf("sim: whole process (`softgrasp sim --tolerance-m %s`, CSV every %g s), CPU (wall) medians\n", tol_arg,
+              sc.output_dt_s);
+  std::printf("  %-44s %-10s %-10s %-10s %s\n", "", "CPU [s]", "real time", "wall [s]", "vs integrator alone");
+  auto prow = [&](const char* name, double cpu, double wall) {
+    std::printf("  %-44s %-10.4f %-10s %-10.4f %.2fx its CPU\n", name, cpu,
+                (std::to_string(static_cast<long>(T / cpu)) + "x").c_str(), wall, cpu / goal->cpu_s);
+  };
+  prow("integrator alone (in-process)", goal->cpu_s, goal->wall_s);
+  prow("integrator + CSV rows (in-process)", rows.cpu_s, rows.wall_s);
+  prow("process, --duration 1e-3 (the fixed cost)", fixed.cpu_s, fixed.wall_s);
+  prow("process, --no-figure", plain.cpu_s, plain.wall_s);
+  prow("process, with the figure (python3 child)", fig.cpu_s, fig.wall_s);
+  std::printf("  (rows: %ld, %.0f kB of CSV; %.1f us per row)\n", rows.last.rows, 1e-3 * static_cast<double>(rows.last.csv_bytes),
+              1e6 * (rows.cpu_s - goal->cpu_s) / static_cast<double>(std::max(1L, rows.last.rows)));
+  std::printf("sim: whole process without the figure %.0fx real time against the integrator's %.0fx: %.2fx "
+              "(goal within 2x: %s)\n",
+              T / plain.cpu_s, goal_rt, plain.cpu_s / goal->cpu_s, plain.cpu_s <= 2.0 * goal->cpu_s ? "met" : "NOT met");
   return 0;
 }

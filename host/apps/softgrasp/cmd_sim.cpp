@@ -174,8 +174,8 @@ softgrasp::cli::Command add_sim_command(CLI::App& parent) {
   c.app->add_option("--duration", a->duration, "simulated time [s] (overrides the file)");
   c.app->add_option("--dt", a->dt, "fixed RK4 step [s] instead of the adaptive Dormand-Prince integrator");
   CLI::Option* tol = c.app->add_option("--tolerance-m", a->tolerance_m,
-                    "position error allowed per step [m] (default 1e-6; also integrator.tolerance_m, "
-                    "and for --hold): 10x tighter gives ~10x less error");
+                    "position error allowed per step [m] (default: the scenario's integrator.tolerance_m, "
+                    "else 1e-4; --hold: 1e-4): 10x tighter gives ~10x less error");
   c.app->add_flag("--no-figure", a->no_figure, "do not draw figure_a4.png (the CSV only)");
   c.app->add_option("--hold", a->hold, "hold test of a plan (softgrasp plan --out PLAN.json): each load in turn");
   c.app->add_flag("--json", a->json, "with --hold: print one JSON document instead of the table");

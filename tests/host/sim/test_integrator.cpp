@@ -17,16 +17,21 @@ struct Oscillator final : OdeSystem {
   }
 };
 
-double error_at(IntegratorSettings s, double T) {
+// The oscillator from (1, 0) over [0, T]: |x(T) - cos(w T)|; its counts into st.
+double oscillate(const IntegratorSettings& s, double T, IntegratorStats& st, DenseSampler* sp = nullptr) {
   Oscillator o;
   Eigen::VectorXd y(2);
   y << 1.0, 0.0;
   double t = 0;
   IntegratorWorkspace ws;
-  IntegratorStats st;
-  assert_true(integrate(o, t, y, T, s, ws, st) == IntegrateStatus::kOk);
+  assert_true(integrate(o, t, y, T, s, ws, st, sp) == IntegrateStatus::kOk);
   SG_ASSERT_NEAR(t, T, 0);
   return std::fabs(y[0] - std::cos(o.w * T));
+}
+
+double error_at(const IntegratorSettings& s, double T) {
+  IntegratorStats st;
+  return oscillate(s, T, st);
 }
 }  // namespace
 
@@ -88,12 +93,18 @@ struct Switch final : OdeSystem {
   }
 };
 
-double switched_end(IntegratorSettings s, Switch& sys, IntegratorStats& st) {
+// Integrates Switch over [0, 1] with s: the end is exact to round-off and the switch at 0.3 s,
+// one event.
+void expect_located_switch(const IntegratorSettings& s) {
+  Switch sys;
   Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
   double t = 0;
   IntegratorWorkspace ws;
+  IntegratorStats st;
   assert_true(integrate(sys, t, y, 1.0, s, ws, st) == IntegrateStatus::kOk);
-  return y[0];
+  SG_ASSERT_NEAR(y[0], 1.7, 1e-9);
+  SG_ASSERT_NEAR(sys.switched_at, 0.3, 1e-9);
+  assert_int_equal(st.events, 1);
 }
 }  // namespace
 
@@ -103,18 +114,10 @@ static void events_are_located_inside_the_step(void**) {
   IntegratorSettings s;
   s.h_init_s = 0.25;
   s.h_max_s = 0.25;
-  Switch a;
-  IntegratorStats st;
-  SG_ASSERT_NEAR(switched_end(s, a, st), 1.7, 1e-9);
-  SG_ASSERT_NEAR(a.switched_at, 0.3, 1e-9);
-  assert_int_equal(st.events, 1);
+  expect_located_switch(s);
   s.method = IntegratorMethod::kRk4Fixed;
   s.fixed_dt_s = 0.07;
-  Switch b;
-  IntegratorStats st2;
-  SG_ASSERT_NEAR(switched_end(s, b, st2), 1.7, 1e-9);
-  SG_ASSERT_NEAR(b.switched_at, 0.3, 1e-9);
-  assert_int_equal(st2.events, 1);
+  expect_located_switch(s);
 }
 
 // Dense output: samples every 0.01 s from steps of up to 0.5 s, against cos(w t); the step count
@@ -124,25 +127,16 @@ static void dense_output_samples_without_shortening_steps(void**) {
   s.h_max_s = 0.5;
   s.rtol = 1e-7;
   s.atol = Eigen::VectorXd::Constant(2, 1e-9);
-  Oscillator o;
-  Eigen::VectorXd y(2);
-  y << 1.0, 0.0;
-  double t = 0;
-  IntegratorWorkspace ws;
-  IntegratorStats st;
   DenseSampler sp;
   sp.dt_s = 0.01;
   double worst = 0;
-  sp.sample = [&](double ts, const Eigen::VectorXd& ys) { worst = std::max(worst, std::fabs(ys[0] - std::cos(o.w * ts))); };
-  assert_true(integrate(o, t, y, 2.0, s, ws, st, &sp) == IntegrateStatus::kOk);
+  const double w = Oscillator{}.w;
+  sp.sample = [&](double ts, const Eigen::VectorXd& ys) { worst = std::max(worst, std::fabs(ys[0] - std::cos(w * ts))); };
+  IntegratorStats st, st2;
+  (void)oscillate(s, 2.0, st, &sp);
   assert_int_equal(sp.delivered, 200);
   assert_true(worst < 1e-4);  // the cubic interpolant's O(h^4) (h ~ 0.1 s here)
-  Eigen::VectorXd y2(2);
-  y2 << 1.0, 0.0;
-  double t2 = 0;
-  IntegratorWorkspace ws2;
-  IntegratorStats st2;
-  assert_true(integrate(o, t2, y2, 2.0, s, ws2, st2) == IntegrateStatus::kOk);
+  (void)oscillate(s, 2.0, st2);
   assert_int_equal(st.accepted, st2.accepted);
   SG_ASSERT_TRUE_MSG(st.accepted < sp.delivered / 2, "%ld steps for %ld samples", st.accepted, sp.delivered);
 }
