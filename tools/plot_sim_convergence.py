@@ -6,7 +6,8 @@
 
 Runs bench_sim_accuracy on the proposal scenario and plots, per tolerance, the end-point error
 against the converged reference (log scale) over the integrator's real-time factor (the cost),
-each point labelled with its tolerance, with the line error = tolerance for comparison. The
+each point labelled with its tolerance, with the line error = tolerance and the bench's baseline
+(fixed RK4 at 1.6 ms, measured in the same run) for comparison. The
 bench's table is also written beside the PNG (same name, .txt) so the figure's numbers can be
 read back.
 """
@@ -36,6 +37,7 @@ def main():
         m = re.match(r"\s+([0-9.e+-]+)\s+([0-9.e+-]+)\s+(\d+)\s+(\d+)\s+(\d+)\s+([0-9.]+)x", line)
         if m:
             rows.append((float(m.group(1)), float(m.group(2)), int(m.group(3)), float(m.group(6))))
+    base = re.search(r"baseline: fixed RK4 at ([0-9.e+-]+) ms: error ([0-9.e+-]+) m, (\d+) steps, ([0-9.]+)x", text)
     if len(rows) < 3:
         sys.exit("plot_sim_convergence.py: fewer than 3 rows in the bench's output:\n" + text)
     os.makedirs(os.path.dirname(a.out) or ".", exist_ok=True)
@@ -44,6 +46,9 @@ def main():
     for tol, err, steps, rtf in rows:
         ax.annotate("%.0e m\n%d steps" % (tol, steps), (rtf, err), textcoords="offset points", xytext=(6, 4), fontsize=8)
     ax.loglog([r[3] for r in rows], [r[0] for r in rows], ":", color="grey", label="error = tolerance")
+    if base:
+        ax.loglog([float(base.group(4))], [float(base.group(2))], "s", color="tab:red",
+                  label="baseline: fixed RK4, %s ms (%s steps)" % (base.group(1), base.group(3)))
     ax.set_xlabel("real-time factor of the integrator (CPU, median of %d runs)" % a.runs)
     ax.set_ylabel("end-point error against the reference (m)")
     ax.set_title("softgrasp sim, proposal scenario (5 s): error vs cost")

@@ -10,7 +10,7 @@
 // sensitive to: the stick states carry the tangential forces and the slip at touch-down).
 // What it buys is measured, not assumed (bench_sim_accuracy, README "softgrasp sim"): on the
 // proposal scenario the end-point error against a converged reference is a few percent of the
-// tolerance at 1e-3-1e-4 m (18 um and 1.1 um at 2 s; 21 and 2.3 um at 5 s) and falls with it
+// tolerance at 1e-3-1e-4 m (18 um and 1.1 um at 2 s; 26 and 2.3 um at 5 s) and falls with it
 // (test_accuracy: >= 5 x for 10 x), down to a floor of ~0.1-0.2 um (the reference's own spread).
 //
 // The tolerance is validated here (the CLI and the scenario reader report the field).
