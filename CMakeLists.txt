@@ -42,5 +42,17 @@ option(SOFTGRASP_FIRMWARE "Build the firmware core for the host (tests, POSIX po
 if(SOFTGRASP_FIRMWARE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()
+# The Python package (python/): on when pybind11 and Python's headers are found (not with the
+# sanitizers: an ASan extension cannot be loaded by a plain interpreter).
+if(SOFTGRASP_SANITIZE)
+  set(softgrasp_python_default OFF)
+else()
+  set(softgrasp_python_default ON)
+endif()
+option(SOFTGRASP_PYTHON "Build the Python package (python/) when pybind11 is found" ${softgrasp_python_default})
+set(SOFTGRASP_PYTHON_BUILT OFF)
+if(SOFTGRASP_PYTHON)
+  add_subdirectory(python)
+endif()
 enable_testing()
 add_subdirectory(tests)

@@ -54,3 +54,17 @@ if(SG_ARM_GCC AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware.mk)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
     COMMENT "cross-compiling firmware (firmware/firmware.mk)" VERBATIM)
 endif()
+
+# The CAN protocol as a DBC file (cantools, SavvyCAN, Vector tools), generated from
+# hand_protocol.h at every build that changes it: ${CMAKE_BINARY_DIR}/telemetry/softgrasp_hand.dbc
+# (tools/hand_protocol_dbc.cpp says how; a field it describes wrongly fails the build).
+add_executable(hand_protocol_dbc tools/hand_protocol_dbc.cpp)
+target_include_directories(hand_protocol_dbc PRIVATE core/include)
+target_compile_options(hand_protocol_dbc PRIVATE -Wall -Wextra -Werror)
+set(SOFTGRASP_DBC ${CMAKE_BINARY_DIR}/telemetry/softgrasp_hand.dbc)
+add_custom_command(OUTPUT ${SOFTGRASP_DBC}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/telemetry
+  COMMAND hand_protocol_dbc ${SOFTGRASP_DBC}
+  DEPENDS hand_protocol_dbc ${CMAKE_CURRENT_SOURCE_DIR}/core/include/softgrasp_fw/hand_protocol.h
+  COMMENT "softgrasp: CAN database ${SOFTGRASP_DBC} from hand_protocol.h")
+add_custom_target(softgrasp_dbc ALL DEPENDS ${SOFTGRASP_DBC})

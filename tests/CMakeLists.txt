@@ -42,3 +42,11 @@ if(TARGET firmware_core)
     add_test(NAME ${name} COMMAND ${name})
   endforeach()
 endif()
+
+# The Python package's pytest suite (python/tests), when the package is built: one executable
+# script build/tests/test_python that tests/run_suites.sh runs and counts like the others.
+if(SOFTGRASP_PYTHON_BUILT)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/python_suite.sh.in ${CMAKE_BINARY_DIR}/tests/test_python @ONLY
+                 FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+  add_test(NAME test_python COMMAND ${CMAKE_BINARY_DIR}/tests/test_python)
+endif()

@@ -24,6 +24,10 @@ PKGS=(
   python3-matplotlib
   # triangle meshes (OBJ, STL, PLY) for scanned objects (host/softgrasp/mesh)
   libassimp-dev
+  # the Python package (python/): pybind11, Debian's Python headers and numpy, pytest, venv
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-venv python3-setuptools
+  # tools/lcm-spy.sh: LCM's Java library (lcm.jar, lcm.spy) and the spy's charts (jchart2d)
+  liblcm-java libjchart2d-java
 )
 
 missing=()
@@ -35,6 +39,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "deps: all ${#PKGS[@]} packages present"
+  bash "$(dirname "${BASH_SOURCE[0]}")/install-pydeps.sh"
   exit 0
 fi
 
@@ -48,3 +53,4 @@ echo "deps: installing ${missing[*]}"
 export DEBIAN_FRONTEND=noninteractive
 apt-get update -qq
 apt-get install -y -qq --no-install-recommends "${missing[@]}"
+bash "$(dirname "${BASH_SOURCE[0]}")/install-pydeps.sh"

@@ -15,7 +15,7 @@ Flattening rules (documented in log_csv.hpp):
     finger[3] puts the element index after the member's name (p_HC_m_<f>_<axis>)
   - a variable-length array of structs (grasp_plan_t.contacts[num_contacts]): one row per
     element, the parent's other fields repeated, plus an index column named as the array
-    without its trailing 's' (contact)
+    without its trailing 's' (contact), first (right after the t_s that log_csv.cpp puts first)
 Only the subset of LCM used by softgrasp is accepted; anything else stops the build with the
 file and line named (exit 2).
 """
@@ -154,8 +154,8 @@ def main():
             index_col = v.name[:-1] if v.name.endswith("s") else v.name + "_index"
             lines.append("  for (int e = 0; e < static_cast<int>(m.%s.size()); ++e) {" % v.name)
             lines.append("    Row r;")
+            lines.append('    r.integer("%s", e);' % index_col)  # right after t_s: time, index, values
             lines += emit_fields(structs, n, "m", [], "    ", skip=v.name)
-            lines.append('    r.integer("%s", e);' % index_col)
             lines += emit_fields(structs, v.type, "m.%s[static_cast<size_t>(e)]" % v.name, [], "    ")
             lines.append("    out.push_back(r);")
             lines.append("  }")

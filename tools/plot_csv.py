@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""plot_csv.py: draw columns of a CSV file as stacked panels into one PNG.
+"""plot_csv.py: draw columns of a CSV file as stacked panels into one PNG, SVG or PDF.
 
 Used by every softgrasp tool that draws (softgrasp sim, fit, log2csv) through
 host/softgrasp/io/plot.hpp, and usable by hand:
@@ -11,7 +11,9 @@ host/softgrasp/io/plot.hpp, and usable by hand:
 Each --panel is TITLE|YLABEL|LINES[|POINTS]: LINES and POINTS are comma-separated fnmatch
 patterns of header names, drawn as lines and as markers. The CSV has one header row; cells are
 numbers (empty or non-numeric cells are skipped). Exit 2 with a message naming the file, panel
-or column on bad input; the PNG is written through a temporary file and a rename.
+or column on bad input. The format follows OUT's extension (.png, .svg, .pdf; another
+extension is refused before anything is drawn); the file is written through a temporary file
+and a rename.
 Needs Debian's python3-matplotlib (run it with /usr/bin/python3; `make deps` installs it).
 """
 import argparse
@@ -20,6 +22,9 @@ import fnmatch
 import math
 import os
 import sys
+
+
+FORMATS = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 
 
 def fail(msg):
@@ -59,9 +64,9 @@ def match(header, patterns, where):
 
 
 def main():
-    ap = argparse.ArgumentParser(description="Draw CSV columns as stacked panels into a PNG.")
+    ap = argparse.ArgumentParser(description="Draw CSV columns as stacked panels into a PNG, SVG or PDF.")
     ap.add_argument("csv")
-    ap.add_argument("-o", "--out", required=True, help="PNG file to write")
+    ap.add_argument("-o", "--out", required=True, help="file to write: .png, .svg or .pdf (the format follows the extension)")
     ap.add_argument("--x", default="t_s", help="column of the horizontal axis (default t_s)")
     ap.add_argument("--xlabel", default=None)
     ap.add_argument("--title", default="")
@@ -69,6 +74,9 @@ def main():
     a = ap.parse_args()
     if not a.panel:
         fail("give at least one --panel TITLE|YLABEL|LINES[|POINTS]")
+    fmt = FORMATS.get(os.path.splitext(a.out)[1].lower())
+    if fmt is None:
+        fail("-o '%s': the extension must be one of %s (it chooses the format)" % (a.out, ", ".join(sorted(FORMATS))))
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -107,9 +115,9 @@ def main():
     if a.title:
         fig.suptitle(a.title)
     fig.tight_layout()
-    tmp = a.out + ".tmp.png"
+    tmp = a.out + ".tmp"
     try:
-        fig.savefig(tmp, dpi=110)
+        fig.savefig(tmp, dpi=110, format=fmt)
         os.replace(tmp, a.out)
     except OSError as e:
         if os.path.exists(tmp):

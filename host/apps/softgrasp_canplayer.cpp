@@ -2,8 +2,9 @@
 // Replays a candump log (can-utils' format, host/softgrasp/can/can_log.hpp) onto a CAN bus with
 // the log's relative timing (or as fast as the bus takes them with --no-timing). The whole log
 // is read and checked before the first frame goes out: a bad line is reported as FILE:LINE and
-// nothing is sent (exit 2). Extended and remote frames, which the host protocol does not use,
-// are skipped and counted. Exit 1 when the bus goes down or frames time out.
+// nothing is sent (exit 2). Extended, remote, CAN FD and error frames (a `candump -e` log), which
+// the host protocol does not use, are skipped and counted by kind. Exit 1 when the bus goes down
+// or frames time out.
 #include <chrono>
 #include <iostream>
 #include <thread>
@@ -23,13 +24,17 @@ int main(int argc, char** argv) {
   return softgrasp::tool::run_tool("softgrasp-canplayer", app, argc, argv, [&] {
     const auto records = softgrasp::read_candump_log(file);
     auto bus = softgrasp::open_can_bus(url);
-    long sent = 0, skipped = 0, timeouts = 0;
+    long sent = 0, skipped = 0, timeouts = 0, n_ext = 0, n_rtr = 0, n_fd = 0, n_err = 0;
     const auto t0 = std::chrono::steady_clock::now();
     const int64_t first_us = records.empty() ? 0 : records.front().time_us;
     for (const auto& r : records) {
       if (!iface.empty() && r.iface != iface) continue;
       softgrasp::CanFrame f;
-      if (!softgrasp::log_record_to_frame(r, f)) { ++skipped; continue; }
+      if (!softgrasp::log_record_to_frame(r, f)) {
+        ++skipped;
+        ++(r.error ? n_err : r.fd ? n_fd : r.remote ? n_rtr : n_ext);
+        continue;
+      }
       if (!no_timing && r.time_us > first_us)
         std::this_thread::sleep_until(t0 + std::chrono::microseconds(r.time_us - first_us));
       const softgrasp::CanStatus s = bus->send(f, 1000);
@@ -43,7 +48,8 @@ int main(int argc, char** argv) {
       }
     }
     std::cerr << "softgrasp-canplayer " << file << " -> " << url << ": sent=" << sent
-              << " skipped=" << skipped << " (extended or remote) timeouts=" << timeouts << std::endl;
+              << " skipped=" << skipped << " (extended " << n_ext << ", remote " << n_rtr << ", CAN FD " << n_fd
+              << ", error " << n_err << ") timeouts=" << timeouts << std::endl;
     return timeouts ? 1 : 0;
   });
 }

@@ -10,6 +10,7 @@
 // solves each of the same 100 problems once and prints the mean iterations; run it under
 //   valgrind --tool=callgrind --toggle-collect='softgrasp::solve_*' bench_force_solver --count 5
 // and divide the reported instructions by 100 for instructions per solve.
+// bench_force_solver --values K N prints the optima of the first N timed problems of row K.
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -111,10 +112,25 @@ int count_mode(const char* set) {
   return 0;
 }
 
+/// --values K N: the optimal linf values of the first N problems of row k (the timed set), one
+/// per line at full precision (the Python suite solves the same problems through numpy).
+int values_mode(int k, int n) {
+  if (k < 1 || k > 8 || n < 1 || n > 100000) return 2;
+  std::mt19937 rng(1000u + k);
+  ForceSolverWorkspace ws(8);
+  ForceSolution sol;
+  for (int i = 0; i < n; ++i) {
+    const SolveStatus s = solve_forces(random_problem(rng, k, Criterion::kLinf), ForceSolverSettings{}, ws, sol);
+    std::printf("%.17g %s\n", s == SolveStatus::kOptimal ? sol.value : std::nan(""), to_string(s));
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::string(argv[1]) == "--count") return count_mode(argv[2]);
+  if (argc == 4 && std::string(argv[1]) == "--values") return values_mode(std::atoi(argv[2]), std::atoi(argv[3]));
   const int kProblems = 100, kBatches = 200, kIpoptSolves = 30;
   ForceSolverWorkspace ws(8);
   const ForceSolverSettings st;

@@ -44,25 +44,14 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   p->add_option("--lcm-url", a->lcm_url, "LCM provider of --publish (default udpm://239.255.76.67:7667?ttl=0)");
   c.run = [a, seed, file = c.file]() {
     PlanSetup setup = read_plan_input(load_document(*file));
-    if (!a->method.empty()) setup.options.method = parse_plan_method(a->method, "--method");
-    if (!a->criterion.empty()) {
-      apply_plan_criterion(a->criterion, "--criterion", setup);
-      check_plan_objective(setup, "--criterion");
-    }
-    if (a->nodes > 0) setup.options.exhaustive_nodes = a->nodes;
-    if (a->starts > 0) setup.options.starts = a->starts;
-    if (seed->count() > 0) {
-      if (a->seed < 0) throw InputError("--seed", "must be >= 0, got " + std::to_string(a->seed));
-      setup.options.stochastic.seed = static_cast<std::uint64_t>(a->seed);
-    }
-    if (a->k > 0) {
-      if (!setup.problem.patches.empty() || !setup.problem.fixed.empty())
-        throw InputError("-k", "cannot change k of a file that lists patches or fixed contacts");
-      setup.problem.k = a->k;
-      if (setup.problem.hand.fingers.size() != 1 && static_cast<int>(setup.problem.hand.fingers.size()) != a->k)
-        throw InputError("-k", "the file's hand lists " + std::to_string(setup.problem.hand.fingers.size()) +
-                                   " fingers: give as many contacts, or one finger entry for all");
-    }
+    PlanOverrides o;
+    o.method = a->method;
+    o.criterion = a->criterion;
+    o.nodes = a->nodes;
+    o.starts = a->starts;
+    o.k = a->k;
+    if (seed->count() > 0) o.seed = a->seed;
+    apply_plan_overrides(o, setup);
     setup.options.quiet = a->quiet || a->json;
     if (!a->out.empty()) cli::check_writable(a->out, "--out");   // every output checked before the work
     if (!a->view.empty()) cli::check_writable(a->view, "--view");

@@ -18,6 +18,7 @@
 #include "softgrasp/sim/basin.hpp"
 #include "softgrasp/sim/hold_test.hpp"
 #include "softgrasp/sim/scenario_input.hpp"
+#include "softgrasp/sim/scenario_run.hpp"
 #include "softgrasp/sim/timeseries.hpp"
 
 namespace {
@@ -44,7 +45,7 @@ PlotSpec figure_a4_spec(const std::string& title) {
   return s;
 }
 
-int run_scenario_cmd(const std::string& file, const std::string& out, double duration, double dt) {
+int run_scenario_cmd(const std::string& file, const std::string& out, double duration, double dt, bool json) {
   const std::string base = std::filesystem::path(file).parent_path().string();
   Scenario sc = read_scenario(load_document(file), base);
   if (duration > 0) sc.duration_s = duration;
@@ -53,50 +54,42 @@ int run_scenario_cmd(const std::string& file, const std::string& out, double dur
     sc.integrator.method = IntegratorMethod::kRk4Fixed;
     sc.integrator.fixed_dt_s = dt;
   }
-  if (out.empty()) throw InputError("--out", "give the output directory (--out DIR)");
-  ensure_dir(out);
-  auto ctl = std::make_shared<GripController>(sc.grip);
-  SimData d = make_sim_data(sc.model, ctl);
-  d.settings = sc.integrator;
-  set_state(sc.model, d, sc.initial_object, sc.q0, sc.qd0);
-  std::string csv = csv_header(timeseries_columns(sc.model, d));
-  csv += csv_row(timeseries_row(sc.model, d));
-  const double E0 = total_energy(sc.model, d);
-  const auto t0 = std::chrono::steady_clock::now();
-  IntegrateStatus st = IntegrateStatus::kOk;
-  const long n_out = static_cast<long>(std::ceil(sc.duration_s / sc.output_dt_s - 1e-9));
-  for (long i = 1; i <= n_out; ++i) {
-    st = advance_to(sc.model, d, std::min(sc.duration_s, i * sc.output_dt_s));
-    if (st != IntegrateStatus::kOk) break;
-    csv += csv_row(timeseries_row(sc.model, d));
+  if (out.empty() && !json) throw InputError("--out", "give the output directory (--out DIR)");
+  if (!out.empty()) ensure_dir(out);
+  const ScenarioRun run = run_scenario(sc);
+  const double wall = run.wall_s;
+  if (out.empty()) {  // --json alone: the summary, no files
+    cli::print(scenario_run_json(sc, run).dump(2) + "\n");
+    return run.status == IntegrateStatus::kOk ? cli::kExitOk : cli::kExitInternal;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string csv = csv_header(run.columns);
+  for (const auto& row : run.rows) csv += csv_row(row);
   const std::string csv_path = out + "/timeseries.csv";
   cli::write_file_atomically(csv_path, csv);
-  const RigidBodyState o = object_state(sc.model, d);
+  const RigidBodyState& o = run.object_end;
   char buf[512];
   std::string s;
   std::snprintf(buf, sizeof buf, "scenario   %s: hand %s, object %s, %.3g s simulated\n", file.c_str(),
-                sc.hand_name.c_str(), sc.object_name.c_str(), d.t_s);
+                sc.hand_name.c_str(), sc.object_name.c_str(), run.t_end_s);
   s += buf;
   std::snprintf(buf, sizeof buf, "object     start (%.4f, %.4f, %.4f) m -> end (%.4f, %.4f, %.4f) m; target (%.4f, %.4f, %.4f) m\n",
                 sc.initial_object.p_W_m.x(), sc.initial_object.p_W_m.y(), sc.initial_object.p_W_m.z(), o.p_W_m.x(),
                 o.p_W_m.y(), o.p_W_m.z(), sc.grip.target_p_W_m.x(), sc.grip.target_p_W_m.y(), sc.grip.target_p_W_m.z());
   s += buf;
   std::snprintf(buf, sizeof buf, "contact    first at %.4g s; max penetration %.4g mm; %ld slip events\n",
-                d.diag.first_contact_s, d.diag.max_penetration_m * 1e3, d.diag.slip_events);
+                run.first_contact_s, run.max_penetration_m * 1e3, run.slip_events);
   s += buf;
-  std::snprintf(buf, sizeof buf, "energy     %.6g J at start, %.6g J at end (controller work and damping included)\n", E0,
-                total_energy(sc.model, d));
+  std::snprintf(buf, sizeof buf, "energy     %.6g J at start, %.6g J at end (controller work and damping included)\n",
+                run.energy_start_J, run.energy_end_J);
   s += buf;
   std::snprintf(buf, sizeof buf, "integrator %s: %ld steps (%ld rejected), %ld evaluations; %.3f s wall, %.0fx real time\n",
                 sc.integrator.method == IntegratorMethod::kRk4Fixed ? "RK4 fixed" : "Dormand-Prince 5(4) adaptive",
-                d.stats.accepted, d.stats.rejected, d.stats.rhs_evals, wall, wall > 0 ? d.t_s / wall : 0.0);
+                run.stats.accepted, run.stats.rejected, run.stats.rhs_evals, wall, wall > 0 ? run.t_end_s / wall : 0.0);
   s += buf;
   s += "written    " + csv_path + "\n";
-  if (st != IntegrateStatus::kOk) {
-    cli::print(s);
-    std::cerr << "softgrasp sim: integration stopped at t = " << d.t_s << " s: " << to_string(st) << "\n";
+  if (run.status != IntegrateStatus::kOk) {
+    cli::print(json ? scenario_run_json(sc, run).dump(2) + "\n" : s);
+    std::cerr << "softgrasp sim: integration stopped at t = " << run.t_end_s << " s: " << to_string(run.status) << "\n";
     return cli::kExitInternal;
   }
   try {
@@ -105,7 +98,7 @@ int run_scenario_cmd(const std::string& file, const std::string& out, double dur
   } catch (const InputError& e) {
     s += std::string("figure     not drawn: ") + e.what() + "\n";
   }
-  cli::print(s);
+  cli::print(json ? scenario_run_json(sc, run).dump(2) + "\n" : s);
   return cli::kExitOk;
 }
 
@@ -148,7 +141,7 @@ softgrasp::cli::Command add_sim_command(CLI::App& parent) {
   c.app->add_option("--duration", a->duration, "simulated time [s] (overrides the file)");
   c.app->add_option("--dt", a->dt, "fixed RK4 step [s] instead of the adaptive Dormand-Prince integrator");
   c.app->add_option("--hold", a->hold, "hold test of a plan (softgrasp plan --out PLAN.json): each load in turn");
-  c.app->add_flag("--json", a->json, "with --hold: print one JSON document instead of the table");
+  c.app->add_flag("--json", a->json, "print one JSON document (the summary; with --hold the hold report) instead of the table; a scenario needs no --out then");
   c.app->add_flag("--basin", a->basin, "with --hold: also the basin of attraction (impulse bisection per direction)");
   c.run = [a, file = c.file]() {
     using softgrasp::InputError;
@@ -158,11 +151,11 @@ softgrasp::cli::Command add_sim_command(CLI::App& parent) {
       return run_hold_cmd(a->hold, a->json, a->basin, a->out);
     }
     if (file->empty()) throw InputError("SCENARIO", "give a scenario file, or --hold PLAN.json");
-    if (a->json || a->basin) throw InputError("--json", "--json and --basin go with --hold");
+    if (a->basin) throw InputError("--basin", "--basin goes with --hold");
     if (a->duration < 0 || !std::isfinite(a->duration)) throw InputError("--duration", "must be > 0 s");
     if (a->duration > 3600) throw InputError("--duration", "longer than an hour of simulated time: split the run");
     if (a->dt < 0 || !std::isfinite(a->dt) || a->dt > 0.1) throw InputError("--dt", "must be in (0, 0.1] s");
-    return run_scenario_cmd(*file, a->out, a->duration, a->dt);
+    return run_scenario_cmd(*file, a->out, a->duration, a->dt, a->json);
   };
   return c;
 }

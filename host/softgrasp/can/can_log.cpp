@@ -31,7 +31,8 @@ std::string at(size_t pos) { return "byte " + std::to_string(pos + 1) + ": "; }
 
 bool operator==(const CanLogRecord& a, const CanLogRecord& b) {
   return a.time_us == b.time_us && a.iface == b.iface && a.id == b.id && a.extended == b.extended &&
-         a.remote == b.remote && a.dlc == b.dlc &&
+         a.remote == b.remote && a.fd == b.fd && a.error == b.error && a.dlc == b.dlc &&
+         (!a.fd || a.fd_flags == b.fd_flags) &&
          (a.remote || std::memcmp(a.data, b.data, a.dlc) == 0);
 }
 
@@ -52,7 +53,7 @@ CanLogRecord make_log_record(int64_t time_us, const std::string& iface, const Ca
 }
 
 bool log_record_to_frame(const CanLogRecord& r, CanFrame& f) {
-  if (r.extended || r.remote || r.id > 0x7FF || r.dlc > 8) return false;
+  if (r.extended || r.remote || r.fd || r.error || r.id > 0x7FF || r.dlc > 8) return false;
   std::memset(&f, 0, sizeof f);
   f.id = static_cast<uint16_t>(r.id);
   f.dlc = r.dlc;
@@ -69,11 +70,16 @@ std::string format_candump_line(const CanLogRecord& r) {
   out += r.iface;
   out += ' ';
   char id[16];
-  if (r.extended) std::snprintf(id, sizeof id, "%08X", static_cast<unsigned>(r.id & 0x1FFFFFFFu));
+  if (r.error) std::snprintf(id, sizeof id, "%08X", static_cast<unsigned>((r.id & 0x1FFFFFFFu) | 0x20000000u));
+  else if (r.extended) std::snprintf(id, sizeof id, "%08X", static_cast<unsigned>(r.id & 0x1FFFFFFFu));
   else std::snprintf(id, sizeof id, "%03X", static_cast<unsigned>(r.id & 0x7FFu));
   out += id;
   out += '#';
-  const unsigned n = r.dlc > 8 ? 8 : r.dlc;
+  const unsigned n = r.dlc > (r.fd ? 64 : 8) ? (r.fd ? 64 : 8) : r.dlc;
+  if (r.fd) {
+    out += '#';
+    out += kHex[r.fd_flags & 0xF];
+  }
   if (r.remote) {
     out += 'R';
     if (n) out += kHex[n];
@@ -140,15 +146,26 @@ bool parse_candump_line(const std::string& text, CanLogRecord& out, std::string*
   }
   r.extended = hash == 8;
   if (r.extended) {
-    if (id & 0x20000000u) return fail(why, at(f0) + "error frame (CAN_ERR_FLAG) is not a data frame");
-    if (id > 0x1FFFFFFFu) return fail(why, at(f0) + "extended CAN ID over 0x1FFFFFFF");
+    if (id & 0x20000000u) {  // candump -e: an error frame; class in the ID, details in the data
+      r.error = true;
+      id &= ~0x20000000u;
+    }
+    if (id > 0x1FFFFFFFu) return fail(why, at(f0) + (r.error ? "error frame ID with bits over 0x3FFFFFFF" : "extended CAN ID over 0x1FFFFFFF"));
   } else if (id > 0x7FF) {
     return fail(why, at(f0) + "standard CAN ID over 0x7FF");
   }
   r.id = id;
   size_t q = hash + 1;
-  if (q < fr.size() && fr[q] == '#') return fail(why, at(f0 + q) + "CAN FD frame (##) not supported: classic CAN only");
-  if (q < fr.size() && (fr[q] == 'R' || fr[q] == 'r')) {
+  if (q < fr.size() && fr[q] == '#') {  // CAN FD: ## then the flags nibble, then up to 64 bytes
+    if (r.error) return fail(why, at(f0 + q) + "an error frame cannot be a CAN FD frame");
+    r.fd = true;
+    ++q;
+    const int flags = q < fr.size() ? hexval(fr[q]) : -1;
+    if (flags < 0) return fail(why, at(f0 + q) + "CAN FD frame: expected the flags hex digit after ##");
+    r.fd_flags = static_cast<uint8_t>(flags);
+    ++q;
+  }
+  if (!r.fd && q < fr.size() && (fr[q] == 'R' || fr[q] == 'r')) {
     r.remote = true;
     ++q;
     if (q < fr.size()) {
@@ -162,7 +179,7 @@ bool parse_candump_line(const std::string& text, CanLogRecord& out, std::string*
   uint8_t dlc = 0;
   while (q < fr.size()) {
     if (fr[q] == '.') { ++q; continue; }
-    if (dlc >= 8) return fail(why, at(f0 + q) + "more than 8 data bytes");
+    if (dlc >= (r.fd ? 64 : 8)) return fail(why, at(f0 + q) + (r.fd ? "more than 64 data bytes" : "more than 8 data bytes"));
     if (q + 1 >= fr.size()) return fail(why, at(f0 + q) + "odd number of hex digits in the data");
     const int hi = hexval(fr[q]), lo = hexval(fr[q + 1]);
     if (hi < 0 || lo < 0) return fail(why, at(f0 + q) + "data has a non-hex character");

@@ -5,8 +5,11 @@
 // '#', the data bytes as upper-case hex pairs; a remote frame is `123#R` (with its DLC digit
 // appended when not zero, `123#R4`). Reading also accepts what can-utils accepts around that:
 // '.' between data bytes, lower-case hex, padding spaces before the interface name, and the
-// direction flag (" R" / " T") that asc2log and candump -x append. CAN FD (`##`) and error
-// frames are rejected with a message naming the line.
+// direction flag (" R" / " T") that asc2log and candump -x append. CAN FD frames
+// (`123##<flags nibble><up to 64 bytes>`) and error frames (`candump -e`: an 8-digit ID with
+// CAN_ERR_FLAG 0x20000000 set, the error class in the ID and details in the data) are read
+// and marked (fd, error), so that a player can skip and count them; the host protocol uses
+// neither.
 #pragma once
 
 #include <cstdint>
@@ -25,8 +28,11 @@ struct CanLogRecord {
   uint32_t id = 0;
   bool extended = false;
   bool remote = false;
-  uint8_t dlc = 0;
-  uint8_t data[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  bool fd = false;        // CAN FD frame (`##`): dlc up to 64, fd_flags the flags nibble
+  uint8_t fd_flags = 0;
+  bool error = false;     // error frame: id holds the error class (without CAN_ERR_FLAG)
+  uint8_t dlc = 0;        // data length [bytes]: <= 8, or <= 64 for CAN FD
+  uint8_t data[64] = {};
 };
 
 bool operator==(const CanLogRecord& a, const CanLogRecord& b);
@@ -35,7 +41,7 @@ bool operator==(const CanLogRecord& a, const CanLogRecord& b);
 int64_t can_log_now_us();
 
 CanLogRecord make_log_record(int64_t time_us, const std::string& iface, const CanFrame& f);
-// The CanFrame of a record; false for extended or remote frames (CanFrame has neither).
+// The CanFrame of a record; false for extended, remote, CAN FD or error frames (CanFrame has none of them).
 bool log_record_to_frame(const CanLogRecord& r, CanFrame& f);
 
 // The line without its newline.

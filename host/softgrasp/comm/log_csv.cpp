@@ -28,7 +28,7 @@ struct Row {
     char b[40];
     if (std::isnan(v)) std::snprintf(b, sizeof b, "nan");
     else if (std::isinf(v)) std::snprintf(b, sizeof b, v > 0 ? "inf" : "-inf");
-    else std::snprintf(b, sizeof b, "%.12g", v);
+    else std::snprintf(b, sizeof b, "%.17g", v);  // every bit of the double (floats widen exactly)
     names.push_back(n);
     values.push_back(b);
   }
@@ -80,6 +80,7 @@ std::string file_name_of(const std::string& channel) {
 
 struct ChannelText {
   const Decoder* dec = nullptr;
+  int64_t t_first_us = -1;  // the channel's first decoded event
   std::vector<std::string> header;
   std::string text;
   int64_t rows = 0;
@@ -105,7 +106,7 @@ std::vector<std::pair<std::string, int64_t>> known_types() {
   return v;
 }
 
-LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir) {
+LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir, const LogCsvOptions& opt) {
   struct stat sb{};
   if (stat(log_path.c_str(), &sb) != 0 || !S_ISREG(sb.st_mode))
     throw InputError("", "cannot read '" + log_path + "' (no such file)");
@@ -142,7 +143,11 @@ LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir)
         res.notes.push_back("event " + std::to_string(res.events) + " on " + ev->channel + " (" + dec->name + "): " + to_string(st) + " (skipped)");
       continue;
     }
-    const double t_s = static_cast<double>(ev->timestamp_us - t_first) / 1e6;
+    if (ct.t_first_us < 0) ct.t_first_us = ev->timestamp_us;
+    const int64_t origin_us = opt.origin == LogCsvOptions::Origin::kChannel ? ct.t_first_us
+                              : opt.origin == LogCsvOptions::Origin::kLog   ? t_first
+                                                                            : opt.t0_us;
+    const double t_s = static_cast<double>(ev->timestamp_us - origin_us) / 1e6;
     for (Row& r : rows) {
       if (!ct.dec) {
         ct.dec = dec;
@@ -152,7 +157,7 @@ LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir)
         ct.text += "\n";
       }
       char b[32];
-      std::snprintf(b, sizeof b, "%.6f", t_s);
+      std::snprintf(b, sizeof b, "%.17g", t_s);
       ct.text += b;
       for (const std::string& v : r.values) ct.text += "," + v;
       ct.text += "\n";

@@ -1,14 +1,16 @@
 // `softgrasp log2csv LOG --out DIR`: an LCM log file (lcm-logger's event log) decoded into one
 // CSV per channel with the generated types. The decoder is chosen per message by its 8-byte
 // fingerprint (a table of every softgrasp type), so channel names do not matter; each row
-// starts with t_s (log time since the first event [s]), then the message's fields in their
-// .lcm order with their names (which carry the units). The columns are generated from
+// starts with t_s (time since the channel's first event [s], or since the log's first event,
+// or since a given instant: LogCsvOptions), then the message's fields in their .lcm order with
+// their names (which carry the units). Numbers are written with %.17g: every bit of a double. The columns are generated from
 // lcm_types/*.lcm by tools/lcm_csv_gen.py, so a new field or message needs no edit here:
 //   scalar -> one column (boolean 0/1, string quoted); array name[3][3] -> name_i_j;
 //   nested struct -> its fields under their own names, an array of them finger[3] with the
 //   element index after the member name (p_HC_m_<finger>_<axis>); a variable-length array of
 //   structs (grasp_plan_t.contacts) -> one row per element, the other fields repeated, plus an
-//   index column named as the array without its trailing s (contact).
+//   index column named as the array without its trailing s (contact), right after t_s: time,
+//   then the index, then the values, as in the HIL and sim CSVs (which index by column name).
 // Unknown types, malformed messages and a channel that changes type are counted and reported,
 // never fatal. The log is read by lcm_log_reader.hpp: after a bad event header it resumes at
 // the next good one, and what was skipped (and a truncated end) is reported (data_lost).
@@ -41,9 +43,16 @@ struct LogCsvResult {
   bool data_lost() const { return skipped_bytes > 0 || !truncation.empty(); }
 };
 
+/// Where t_s = 0 is: the channel's first event (default: in an lcm-logger log another channel's
+/// message may come a second earlier), the log's first event, or a given instant.
+struct LogCsvOptions {
+  enum class Origin { kChannel, kLog, kGiven } origin = Origin::kChannel;
+  int64_t t0_us = 0;  ///< kGiven: the instant [us since the epoch, the log's clock]
+};
+
 /// Decodes log_path into out_dir/<CHANNEL>.csv (the directory is created if missing; every
 /// file is written atomically). Throws InputError naming the file when it is not an LCM log.
-LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir);
+LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir, const LogCsvOptions& options = {});
 
 /// Type names and fingerprints of every message type the decoder knows.
 std::vector<std::pair<std::string, int64_t>> known_types();

@@ -144,6 +144,10 @@ nlohmann::json load_document(const std::string& path) {
 
 const std::string& last_document_directory() { return last_document_directory_storage(); }
 
+void set_document_directory(const std::string& dir) {
+  last_document_directory_storage() = dir.empty() || dir.back() == '/' ? dir : dir + "/";
+}
+
 std::string resolve_document_path(const std::string& file) {
   if (file.empty() || file[0] == '/') return file;
   return last_document_directory() + file;

@@ -18,6 +18,9 @@ nlohmann::json load_document(const std::string& path);
 /// are relative to it: resolve_document_path(name) prefixes it unless name is absolute.
 const std::string& last_document_directory();
 std::string resolve_document_path(const std::string& file);
+/// Sets that directory for a document that came from no file (the Python API's dicts: their
+/// relative file names are relative to the working directory, or to a directory it names).
+void set_document_directory(const std::string& dir);
 
 /// Parses text (YAML or JSON, decided as above with `name` standing for the file name).
 nlohmann::json parse_document(const std::string& text, const std::string& name);

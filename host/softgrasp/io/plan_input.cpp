@@ -153,4 +153,31 @@ PlanSetup read_plan_input(const nlohmann::json& doc) {
   return s;
 }
 
+void apply_plan_overrides(const PlanOverrides& o, PlanSetup& setup) {
+  const bool cli = o.names == PlanOverrides::Names::kCli;
+  auto name = [cli](const std::string& word) { return cli ? (word == "k" ? "-k" : "--" + word) : word; };
+  if (!o.method.empty()) setup.options.method = parse_plan_method(o.method, name("method"));
+  if (!o.criterion.empty()) {
+    apply_plan_criterion(o.criterion, name("criterion"), setup);
+    check_plan_objective(setup, name("criterion"));
+  }
+  if (o.nodes < 0) throw InputError(name("nodes"), "must be > 0, got " + std::to_string(o.nodes));
+  if (o.starts < 0) throw InputError(name("starts"), "must be > 0, got " + std::to_string(o.starts));
+  if (o.k < 0) throw InputError(name("k"), "must be > 0, got " + std::to_string(o.k));
+  if (o.nodes > 0) setup.options.exhaustive_nodes = o.nodes;
+  if (o.starts > 0) setup.options.starts = o.starts;
+  if (o.seed) {
+    if (*o.seed < 0) throw InputError(name("seed"), "must be >= 0, got " + std::to_string(*o.seed));
+    setup.options.stochastic.seed = static_cast<std::uint64_t>(*o.seed);
+  }
+  if (o.k > 0) {
+    if (!setup.problem.patches.empty() || !setup.problem.fixed.empty())
+      throw InputError(name("k"), "cannot change k of a file that lists patches or fixed contacts");
+    setup.problem.k = o.k;
+    if (setup.problem.hand.fingers.size() != 1 && static_cast<int>(setup.problem.hand.fingers.size()) != o.k)
+      throw InputError(name("k"), "the file's hand lists " + std::to_string(setup.problem.hand.fingers.size()) +
+                                      " fingers: give as many contacts, or one finger entry for all");
+  }
+}
+
 }  // namespace softgrasp

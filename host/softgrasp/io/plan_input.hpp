@@ -52,4 +52,15 @@ void check_plan_objective(const PlanSetup& setup, const std::string& field);
 
 PlanMethod parse_plan_method(const std::string& s, const std::string& field);
 
+/// What a caller may change of a read plan document (`softgrasp plan`'s flags, the Python API's
+/// keyword arguments); empty / 0 / nullopt leaves the document's value. Errors name the field by
+/// `names`: the CLI's option spelling (--method, -k) or the Python keyword (method, k).
+struct PlanOverrides {
+  std::string method, criterion;
+  int nodes = 0, starts = 0, k = 0;
+  std::optional<long long> seed;
+  enum class Names { kCli, kKeyword } names = Names::kCli;
+};
+void apply_plan_overrides(const PlanOverrides& o, PlanSetup& setup);
+
 }  // namespace softgrasp

@@ -150,11 +150,13 @@ static void rejects_bad_lines_with_a_reason(void** /*state*/) {
       {"(1436509052.249713) can0 1234#00", "3 hex digits"},
       {"(1436509052.249713) can0 12G#00", "non-hex"},
       {"(1436509052.249713) can0 800#00", "over 0x7FF"},
-      {"(1436509052.249713) can0 20000001#00", "error frame"},
+      {"(1436509052.249713) can0 40000001#00", "over 0x3FFFFFFF"},
+      {"(1436509052.249713) can0 123##", "flags hex digit"},
+      {"(1436509052.249713) can0 20000004##100", "cannot be a CAN FD"},
       {"(1436509052.249713) can0 123#0", "odd number"},
       {"(1436509052.249713) can0 123#0X", "non-hex"},
       {"(1436509052.249713) can0 123#000102030405060708", "more than 8"},
-      {"(1436509052.249713) can0 123##1DEAD", "CAN FD"},
+      {"(1436509052.249713) can0 123##1DEA", "odd number"},
       {"(1436509052.249713) can0 123#R9", "R0..R8"},
       {"(1436509052.249713) can0 123#00 extra", "unexpected text"},
   };
@@ -164,6 +166,36 @@ static void rejects_bad_lines_with_a_reason(void** /*state*/) {
     SG_ASSERT_TRUE_MSG(!parse_candump_line(c.line, r, &why), "accepted bad line \"%s\"", c.line);
     SG_ASSERT_TRUE_MSG(why.find(c.why) != std::string::npos, "\"%s\": reason \"%s\" lacks \"%s\"", c.line, why.c_str(), c.why);
   }
+}
+
+// candump -e logs: error frames (CAN_ERR_FLAG in an 8-digit ID) and CAN FD frames (##) are
+// read, marked, kept out of CanFrame, and written back as they were.
+static void reads_error_and_fd_frames(void** /*state*/) {
+  CanLogRecord r;
+  std::string why;
+  CanFrame f;
+  assert_true(parse_candump_line("(1.000000) can0 20000004#0004000000000000", r, &why));
+  assert_true(r.error);
+  assert_int_equal(r.id, 0x4);  // CAN_ERR_CRTL, without the flag
+  assert_int_equal(r.dlc, 8);
+  assert_int_equal(r.data[1], 0x04);
+  assert_false(log_record_to_frame(r, f));
+  assert_string_equal(format_candump_line(r).c_str(), "(0000000001.000000) can0 20000004#0004000000000000");
+  const std::string fd = "(0000000002.500000) can1 123##1" + std::string(2 * 64, 'A');
+  SG_ASSERT_TRUE_MSG(parse_candump_line(fd, r, &why), "%s", why.c_str());
+  assert_true(r.fd && !r.error && !r.extended);
+  assert_int_equal(r.fd_flags, 1);
+  assert_int_equal(r.dlc, 64);
+  assert_int_equal(r.data[63], 0xAA);
+  assert_false(log_record_to_frame(r, f));
+  assert_string_equal(format_candump_line(r).c_str(), fd.c_str());
+  assert_false(parse_candump_line(fd + "AA", r, &why));
+  SG_ASSERT_TRUE_MSG(why.find("more than 64") != std::string::npos, "%s", why.c_str());
+  CanLogRecord back;
+  assert_true(parse_candump_line("(1.000000) can0 12345678##3", r, &why));  // extended FD, no data
+  assert_true(r.fd && r.extended && r.dlc == 0 && r.fd_flags == 3);
+  assert_true(parse_candump_line(format_candump_line(r), back, &why));
+  assert_true(back == r);
 }
 
 static void a_bad_file_names_its_line(void** /*state*/) {
@@ -273,6 +305,7 @@ int main(void) {
       cmocka_unit_test(random_records_round_trip),
       cmocka_unit_test(reads_what_can_utils_accepts),
       cmocka_unit_test(rejects_bad_lines_with_a_reason),
+      cmocka_unit_test(reads_error_and_fd_frames),
       cmocka_unit_test(a_bad_file_names_its_line),
       cmocka_unit_test(written_log_reads_back_identical),
       cmocka_unit_test(log2asc_converts_our_log),

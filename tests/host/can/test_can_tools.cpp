@@ -1,7 +1,7 @@
 // Tests for the CAN tools (host/apps/softgrasp_candump.cpp, softgrasp_canplayer.cpp) as
 // processes on a sim bus: what softgrasp-canplayer replays from a candump log,
-// softgrasp-candump records as the same frames (remote and extended frames skipped and
-// counted); a bad log line is reported as FILE:LINE with exit 2 and nothing is sent; bad URLs
+// softgrasp-candump records as the same frames (remote, extended, CAN FD and error frames
+// skipped and counted by kind); a bad log line is reported as FILE:LINE with exit 2 and nothing is sent; bad URLs
 // exit 2 naming the URL.
 #include "sg_test.hpp"
 
@@ -34,6 +34,8 @@ static void canplayer_to_candump_over_a_sim_bus(void** /*state*/) {
     f << "(1436509052.249713) can0 101#2A00\n"
          "(1436509052.259713) can0 100#R\n"            // remote: skipped
          "(1436509052.269713) can0 12345678#01\n"      // extended: skipped
+         "(1436509052.271713) can0 20000004#0004000000000000\n"  // error frame (candump -e): skipped
+         "(1436509052.273713) can0 123##1000102030405060708090A0B\n"  // CAN FD, 12 bytes: skipped
          "(1436509052.279713) can0 102#00006400\n"
          "(1436509052.289713) can1 180#0000FF0100000007\n";
   }
@@ -42,13 +44,14 @@ static void canplayer_to_candump_over_a_sim_bus(void** /*state*/) {
   assert_true(h.wait_clients(1));
   std::string err;
   assert_int_equal(Child::run({kBin + "/softgrasp-canplayer", in, url}, &err), 0);
-  SG_ASSERT_TRUE_MSG(err.find("sent=3 skipped=2") != std::string::npos, "canplayer: %s", err.c_str());
+  SG_ASSERT_TRUE_MSG(err.find("sent=3 skipped=4 (extended 1, remote 1, CAN FD 1, error 1)") != std::string::npos,
+                     "canplayer: %s", err.c_str());
   assert_int_equal(dump.wait(10000), 0);  // exits by itself after --count 3
   const std::string dump_err = dump.drain_err();
   SG_ASSERT_TRUE_MSG(dump_err.find("frames=3 malformed=0") != std::string::npos, "candump: %s", dump_err.c_str());
   const auto sent = read_candump_log(in), got = read_candump_log(out);
   assert_int_equal(got.size(), 3);
-  const size_t kept[] = {0, 3, 4};
+  const size_t kept[] = {0, 5, 6};
   for (size_t k = 0; k < 3; ++k) {
     CanLogRecord want = sent[kept[k]];
     want.time_us = got[k].time_us;  // stamped when received

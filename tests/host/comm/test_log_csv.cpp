@@ -243,8 +243,70 @@ static void a_file_that_is_not_a_log_is_refused(void** state) {
   assert_true(stat((scratch() + "/x").c_str(), &sb) != 0);  // nothing written
 }
 
+// lcm-logger's logs start with whatever came first (a self-test message ~1 s early): t_s counts
+// from each channel's own first event unless --t0 says otherwise; doubles keep every bit; the
+// index column of a per-contact CSV comes right after t_s. Timestamps are written by hand
+// (lcm::LogFile), so every expected time is exact.
+static void time_origin_precision_and_index_column(void** state) {
+  (void)state;
+  const std::string log = scratch() + "/origin.lcmlog";
+  const int64_t t_self = 1766389200000000LL, t_w0 = t_self + 1000000, t_w1 = t_self + 1250000;
+  const double third = 1.0 / 3.0, tiny = 0.1 + 0.2;  // 0.30000000000000004: 17 digits needed
+  {
+    lcm::LogFile f(log, "w");
+    assert_true(f.good());
+    auto write = [&f](int64_t t, const std::string& ch, auto& msg) {
+      std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
+      msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+      lcm::LogEvent ev;
+      ev.eventnum = 0;
+      ev.timestamp = t;
+      ev.channel = ch;
+      ev.datalen = static_cast<int32_t>(buf.size());
+      ev.data = buf.data();
+      assert_int_equal(f.writeEvent(&ev), 0);
+    };
+    hand_status_t st{};
+    st.text = "self-test";
+    write(t_self, "SELFTEST", st);
+    fingertip_wrench_t w{};
+    w.normal_force_N[0] = third;
+    w.normal_force_N[1] = tiny;
+    write(t_w0, channels::kWrench, w);
+    write(t_w1, channels::kWrench, w);
+    grasp_plan_t p{};
+    p.num_contacts = 2;
+    p.contacts.resize(2);
+    write(t_w1, channels::kPlan, p);
+  }
+  const std::string wcsv = scratch() + "/origin/" + std::string(channels::kWrench) + ".csv";
+  comm::log_to_csv(log, scratch() + "/origin");
+  Csv c = read_csv(wcsv);
+  assert_string_equal(c.rows[0][0].c_str(), "0");     // the channel's first event, not the self-test
+  assert_string_equal(c.rows[1][0].c_str(), "0.25");  // exact in binary, so printed short
+  assert_true(c.num(0, "normal_force_N_0") == third);  // bit-identical after the text round trip
+  assert_true(c.num(0, "normal_force_N_1") == tiny);
+  assert_string_equal(c.rows[0][c.col("normal_force_N_1")].c_str(), "0.30000000000000004");
+  comm::LogCsvOptions o;
+  o.origin = comm::LogCsvOptions::Origin::kLog;
+  comm::log_to_csv(log, scratch() + "/origin", o);
+  c = read_csv(wcsv);
+  assert_string_equal(c.rows[0][0].c_str(), "1");
+  assert_string_equal(c.rows[1][0].c_str(), "1.25");
+  o.origin = comm::LogCsvOptions::Origin::kGiven;
+  o.t0_us = t_self + 500000;
+  comm::log_to_csv(log, scratch() + "/origin", o);
+  c = read_csv(wcsv);
+  assert_string_equal(c.rows[0][0].c_str(), "0.5");
+  const Csv plan = read_csv(scratch() + "/origin/" + std::string(channels::kPlan) + ".csv");
+  assert_string_equal(plan.header[0].c_str(), "t_s");
+  assert_string_equal(plan.header[1].c_str(), "contact");  // time, index, then the values
+  assert_string_equal(plan.rows[1][1].c_str(), "1");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(time_origin_precision_and_index_column),
       cmocka_unit_test(a_log_becomes_one_csv_per_channel_with_its_numbers),
       cmocka_unit_test(bad_events_are_counted_and_the_rest_decoded),
       cmocka_unit_test(every_field_of_the_lcm_files_becomes_a_column),

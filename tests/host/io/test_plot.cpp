@@ -1,5 +1,5 @@
-// Suite for io/plot: the PNG really is drawn (size from figure inches x dpi), and bad panels or
-// files are refused naming the column.
+// Suite for io/plot: the PNG really is drawn (size from figure inches x dpi), SVG and PDF by the
+// output's extension, and bad panels or files are refused naming the column.
 #include "sg_test.hpp"
 
 #include <unistd.h>
@@ -71,6 +71,37 @@ void test_missing_csv_is_named(void** /*state*/) {
   }
 }
 
+// The format follows the output's extension: SVG text and PDF bytes, not PNG bytes renamed;
+// an extension that names no format is refused and nothing is written.
+void test_format_follows_the_extension(void** /*state*/) {
+  const std::string csv = tmp_path("fmt.csv");
+  write_text(csv, "t_s,object_x_m,object_y_m,force_N,model_N\n0,0,1,0,0\n1,0.2,0.7,1.9,2\n");
+  auto head = [](const std::string& path, size_t n) {
+    std::ifstream f(path, std::ios::binary);
+    std::string b(n, '\0');
+    f.read(&b[0], static_cast<std::streamsize>(n));
+    b.resize(static_cast<size_t>(f.gcount()));
+    return b;
+  };
+  const std::string svg = tmp_path("fmt.svg"), pdf = tmp_path("fmt.pdf"), png = tmp_path("fmt.PNG");
+  softgrasp::plot_csv(csv, svg, two_panels());
+  const std::string s = head(svg, 400);
+  SG_ASSERT_TRUE_MSG(s.rfind("<?xml", 0) == 0 && s.find("<svg") != std::string::npos, "not SVG: %.40s", s.c_str());
+  softgrasp::plot_csv(csv, pdf, two_panels());
+  assert_string_equal(head(pdf, 5).c_str(), "%PDF-");
+  softgrasp::plot_csv(csv, png, two_panels());  // upper-case extension: still PNG
+  assert_int_equal(png_size(png).first, 880);
+  const std::string bad = tmp_path("fmt.jpeg");
+  try {
+    softgrasp::plot_csv(csv, bad, two_panels());
+    fail_msg("drew into a .jpeg");
+  } catch (const softgrasp::InputError& e) {
+    SG_ASSERT_TRUE_MSG(std::string(e.what()).find(".svg") != std::string::npos, "message: %s", e.what());
+  }
+  assert_int_equal(access(bad.c_str(), F_OK), -1);
+  for (const std::string& p : {csv, svg, pdf, png}) std::remove(p.c_str());
+}
+
 }  // namespace
 
 int main() {
@@ -78,6 +109,7 @@ int main() {
       cmocka_unit_test(test_draws_png_of_the_figure_size),
       cmocka_unit_test(test_unknown_column_is_named),
       cmocka_unit_test(test_missing_csv_is_named),
+      cmocka_unit_test(test_format_follows_the_extension),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
