@@ -14,6 +14,9 @@ BUILD ?= build
 CMAKE_FLAGS += -DCMAKE_BUILD_TYPE=Release
 endif
 SOFTGRASP := $(BUILD)/bin/softgrasp
+# Python of the Python package's suite and bench: the venv of tools/install-pydeps.sh (Debian's
+# python3 with mujoco, cantools, cvxpy, clarabel), else Debian's python3.
+PY ?= $(shell [ -x /opt/softgrasp-venv/bin/python ] && echo /opt/softgrasp-venv/bin/python || echo /usr/bin/python3)
 
 .PHONY: all deps build firmware fuzz test demo bench bench-methods clean help flash hil
 
@@ -81,6 +84,11 @@ hil: build
 
 bench: build
 	$(BUILD)/bench/bench_force_solver
+	@echo
+	@if ls $(BUILD)/python/softgrasp/_softgrasp*.so > /dev/null 2>&1; then \
+	  echo "PYTHONPATH=$(BUILD)/python $(PY) python/bench/bench_force_solver.py $(BUILD)"; \
+	  PYTHONPATH=$(BUILD)/python $(PY) python/bench/bench_force_solver.py $(BUILD); \
+	else echo "bench: the Python package is not built (pybind11-dev missing?): its bench is skipped"; fi
 	@echo
 	$(BUILD)/bench/bench_synthesis 3
 	@echo

@@ -78,8 +78,10 @@ std::string plan_mjcf(const nlohmann::json& plan_doc, const MjcfOptions& opt) {
   x << "<!-- softgrasp export mjcf: the plan's grasp in MuJoCo (host/softgrasp/io/mjcf_export.hpp says how\n"
        "     each number is made). Object " << object.name << ", " << k << " fingertips, SI units. -->\n";
   x << "<mujoco model=\"softgrasp_plan\">\n";
-  x << strfmt("  <option timestep=\"%.6g\" gravity=\"0 0 %.17g\" integrator=\"implicitfast\" cone=\"elliptic\"/>\n", dt,
-              -opt.gravity_m_s2);
+  // MuJoCo's soft friction creeps under a steady tangential load (the apple of the demo slid
+  // 6 mm/s): the no-slip solver and a larger impratio make static friction hold.
+  x << strfmt("  <option timestep=\"%.6g\" gravity=\"0 0 %.17g\" integrator=\"implicitfast\" cone=\"elliptic\" impratio=\"10\" "
+              "noslip_iterations=\"10\"/>\n", dt, -opt.gravity_m_s2);
   x << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n";
   const SurfaceTriangles tri = surface->triangles();
   x << "  <asset>\n    <mesh name=\"object_mesh\" vertex=\"";

@@ -28,7 +28,9 @@
 // Hertz penetration. So the contact is as stiff as Hertz's near the planned force, stiffer
 // below it and softer above it (Hertz stiffens as delta^0.5). A contact without Hertz data
 // (a rigid pair, or no material) keeps MuJoCo's default softness (0.02, 1). The time step is
-// min(1 ms, tau_min / 4) so that MuJoCo does not clamp tau (it needs tau >= 2 steps).
+// min(1 ms, tau_min / 4) so that MuJoCo does not clamp tau (it needs tau >= 2 steps). Friction:
+// elliptic cones, impratio 10 and 10 no-slip iterations, without which MuJoCo's soft friction
+// creeps under the steady load of gravity (6 mm/s for the demo's apple; 0.4 mm, settled, with).
 
 #include <nlohmann/json.hpp>
 #include <string>
