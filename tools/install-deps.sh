@@ -24,10 +24,14 @@ PKGS=(
   python3-matplotlib
   # triangle meshes (OBJ, STL, PLY) for scanned objects (host/softgrasp/mesh)
   libassimp-dev
-  # the Python package (python/): pybind11, Debian's Python headers and numpy, pytest, venv
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-venv python3-setuptools
-  # tools/lcm-spy.sh: LCM's Java library (lcm.jar, lcm.spy) and the spy's charts (jchart2d)
-  liblcm-java libjchart2d-java
+  # the Python package (python/): pybind11, Debian's Python headers and numpy, pytest, venv;
+  # pip, setuptools and wheel for `pip install ./python` (its test builds without isolation)
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-venv python3-setuptools python3-wheel python3-pip
+  # the suite reads the YAML examples into dicts
+  python3-yaml
+  # tools/lcm-spy.sh: LCM's Java library (lcm.jar, lcm.spy), the spy's charts (jchart2d), and
+  # the JDK that builds the types' jar (javac, jar; the test of the spy's class path needs them)
+  liblcm-java libjchart2d-java default-jdk-headless
 )
 
 missing=()

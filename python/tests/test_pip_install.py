@@ -17,8 +17,10 @@ def test_pip_install_target_dir(tmp_path):
     try:
         import setuptools  # noqa: F401
         import pip  # noqa: F401
+        import wheel  # noqa: F401
     except ImportError as e:
-        pytest.skip("pip or setuptools missing for %s (%s): SKIPPED, not passed" % (sys.executable, e))
+        pytest.skip("pip, setuptools or wheel missing for %s (%s; make deps installs python3-pip, python3-setuptools, "
+                    "python3-wheel): SKIPPED, not passed" % (sys.executable, e))
     site = tmp_path / "site"
     env = dict(os.environ, SOFTGRASP_CMAKE_BUILD_DIR=BUILD_DIR, PIP_NO_INDEX="1")
     r = subprocess.run([sys.executable, "-m", "pip", "install", "--no-build-isolation", "--no-deps", "-q", "--target",
