@@ -259,10 +259,16 @@ void bind_force_solver(py::module_& m) {
   py::class_<PyForceSolver>(m, "ForceSolver")
       .def(py::init<const std::string&, int, double>(), py::arg("criterion") = "linf", py::arg("max_iterations") = 60,
            py::arg("tol") = 1e-9)
-      .def_property_readonly("criterion", &PyForceSolver::criterion)
-      .def("solve", &PyForceSolver::solve, py::arg("points_m"), py::arg("push_dirs"), py::arg("mu"), py::arg("wrenches"),
+      .def_property_readonly("criterion", &PyForceSolver::criterion, "\"linf\" or \"l2\"")
+      .def("solve", &PyForceSolver::solve,
+           "Contact forces of one problem per row of the batch axis: a dict of forces_N, fn_N, torsion_Nm, value, "
+           "status (into SOLVE_STATUS), iterations (the class docstring gives the shapes).",
+           py::arg("points_m"), py::arg("push_dirs"), py::arg("mu"), py::arg("wrenches"),
            py::arg("mu_torsion_m") = 0.0, py::arg("fn_max_N") = std::numeric_limits<double>::infinity())
-      .def("max_scale", &PyForceSolver::max_scale, py::arg("points_m"), py::arg("push_dirs"), py::arg("mu"),
+      .def("max_scale", &PyForceSolver::max_scale,
+           "The largest s with s * wrench resisted (within the damage limits fn_max_N), per problem: a dict of "
+           "scale, status, iterations.",
+           py::arg("points_m"), py::arg("push_dirs"), py::arg("mu"),
            py::arg("wrenches"), py::arg("mu_torsion_m") = 0.0,
            py::arg("fn_max_N") = std::numeric_limits<double>::infinity());
 }

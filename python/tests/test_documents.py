@@ -54,6 +54,51 @@ def test_plan_matches_cli(tmp_path):
     assert softgrasp.eval(got) == cli_json("eval", tmp_path / "plan.json", "--json")
 
 
+def yaml_doc(name):
+    """An example's YAML as a dict (Debian's python3-yaml, which make deps installs)."""
+    import yaml
+    with open(example(name)) as f:
+        return yaml.safe_load(f)
+
+
+def test_plan_of_a_dict_matches_cli_on_its_file():
+    doc = yaml_doc("apple_plan.yaml")
+    want = cli_json("plan", example("apple_plan.yaml"), "--json", "--starts", "1", "--quiet")
+    assert without_wall_time(softgrasp.plan(doc, starts=1)) == without_wall_time(want)
+
+
+@pytest.mark.parametrize("edit,field", [
+    (lambda d: d.update(k=0), "k"),
+    (lambda d: d["loads"][1].update(family="earthquake"), "loads[1].family"),
+    (lambda d: d["constraints"].update(min_distance_m=-0.01), "constraints.min_distance_m"),
+])
+def test_bad_plan_documents_raise_with_the_field_path(tmp_path, edit, field):
+    doc = yaml_doc("apple_plan.yaml")
+    edit(doc)
+    with pytest.raises(softgrasp.InputError) as e:
+        softgrasp.plan(doc, starts=1)
+    assert e.value.field == field
+    assert str(e.value).startswith(field + ": ")
+    f = tmp_path / "bad.json"
+    f.write_text(json.dumps(doc))
+    _, _, err = run_cli("plan", f, "--json", "--starts", "1", expect=(2,))
+    assert str(e.value) in err
+
+
+def test_bad_scenario_raises_with_the_field_path(tmp_path):
+    # the scenario's file with one value broken (as YAML text: its `on:` key is not a boolean
+    # to softgrasp's reader, as it would be to PyYAML's)
+    text = open(example("sim_proposal_llr.yaml")).read()
+    assert "  mu: 1.0 " in text
+    f = tmp_path / "bad.yaml"
+    f.write_text(text.replace("  mu: 1.0 ", "  mu: -1.0 "))
+    with pytest.raises(softgrasp.InputError) as e:
+        softgrasp.sim(f, duration_s=0.01)
+    assert e.value.field == "contact.mu"
+    _, _, err = run_cli("sim", f, "--duration", "0.01", "--json", expect=(2,))
+    assert str(e.value) in err
+
+
 def test_plan_overrides_name_the_keyword():
     with pytest.raises(softgrasp.InputError) as e:
         softgrasp.plan(example("apple_plan.yaml"), method="newton")
@@ -128,10 +173,19 @@ def test_hold_matches_cli(tmp_path):
     assert softgrasp.hold(plan) == cli_json("sim", "--hold", f, "--json")
 
 
-def test_hold_of_a_bad_plan_names_the_field():
+def test_hold_of_a_bad_plan_names_the_field(tmp_path):
     plan = softgrasp.plan(example("apple_plan.yaml"), starts=1)
-    bad = copy.deepcopy(plan)
-    del bad["contacts"]
-    with pytest.raises(softgrasp.InputError) as e:
-        softgrasp.hold(bad)
-    assert e.value.field != "" or "contacts" in str(e.value)
+    missing = copy.deepcopy(plan)
+    del missing["contacts"]
+    wrong = copy.deepcopy(plan)
+    wrong["contacts"][1]["planned_normal_force_N"] = "x"
+    for bad, field in ((missing, "contacts"), (wrong, "contacts[1].planned_normal_force_N")):
+        with pytest.raises(softgrasp.InputError) as e:
+            softgrasp.hold(bad)
+        assert e.value.field == field
+        assert str(e.value).startswith(field + ": ")
+        # the CLI says the same about the same file, and exits 2
+        f = tmp_path / "bad.json"
+        f.write_text(json.dumps(bad))
+        _, _, err = run_cli("sim", "--hold", f, "--json", expect=(2,))
+        assert str(e.value) in err

@@ -75,8 +75,10 @@ def test_dbc_decodes_a_hil_can_log_as_the_bridge_published_it(tmp_path):
     run_cli("plan", os.path.join(SOURCE_DIR, "examples", "apple_plan.yaml"), "--starts", "1", "--quiet", "--out", plan)
     r = subprocess.run([hil, "--scenario", "nominal", "--loads", "1", "--plan", str(plan), "--out", str(tmp_path / "hil"),
                         "--no-plots", "--summary", "--no-timing-asserts"], capture_output=True, text=True, timeout=300)
-    assert r.returncode in (0, 1), r.stderr
     run = tmp_path / "hil" / "nominal"
+    # exit 1 is a scenario verdict (e.g. a timing assertion); without its LCM log the run failed
+    assert r.returncode in (0, 1) and (run / "hil.lcmlog").exists(), \
+        "softgrasp-hil exited %d without %s:\n%s%s" % (r.returncode, run / "hil.lcmlog", r.stdout[-2000:], r.stderr[-2000:])
     run_cli("log2csv", run / "hil.lcmlog", "--out", tmp_path / "csv", "--allow-loss")
     lcm = read_wrench_rows(tmp_path / "csv" / "SOFTGRASP_WRENCH.csv")
     can = can_cycles(cantools.database.load_file(DBC), run / "can.log")
