@@ -5,10 +5,13 @@
 // Python threads from sharing it: one ForceSolver per thread runs them in parallel).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <time.h>
 
 #include <cmath>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "bindings.hpp"
 #include "softgrasp/common/error.hpp"
@@ -60,8 +63,9 @@ Input read_input(const py::handle& obj, const char* name, py::ssize_t width, boo
   if (in.batched) in.n = in.a.shape(0);
   if (in.per_contact) in.k = in.a.shape(nd - 1);
   in.d = in.a.data();
+  const bool inf_allowed = std::string(name) == "fn_max_N";  // no damage limit
   for (py::ssize_t j = 0; j < in.a.size(); ++j)
-    if (!std::isfinite(in.d[j]) && !(std::isinf(in.d[j]) && in.d[j] > 0 && std::string(name) == "fn_max_N"))
+    if (!std::isfinite(in.d[j]) && !(inf_allowed && std::isinf(in.d[j]) && in.d[j] > 0))
       throw InputError(std::string(name) + "[flat " + std::to_string(j) + "]", "must be finite, got " + std::to_string(in.d[j]));
   return in;
 }
@@ -107,12 +111,15 @@ Batch read_batch(py::handle points, py::handle push_dirs, py::handle mu, py::han
   if (b.k < 1) throw InputError("points_m", "needs at least one contact");
   for (py::ssize_t p = 0; p < b.n; ++p)
     for (py::ssize_t i = 0; i < b.k; ++i) {
-      const std::string at = "[" + (b.batched ? std::to_string(p) + ", " : std::string()) + std::to_string(i) + "]";
+      // the index in the field's name, built only for an error (this loop runs on every call)
+      const auto at = [&](const char* field) {
+        return field + ("[" + (b.batched ? std::to_string(p) + ", " : std::string()) + std::to_string(i) + "]");
+      };
       const double* n = b.dirs.at(p, i);
-      if (!(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) > 1e-12)) throw InputError("push_dirs" + at, "must not be zero");
-      if (!(*b.mu.at(p, i) >= 0)) throw InputError("mu" + at, "must be >= 0");
-      if (!(*b.mu_t.at(p, i) >= 0)) throw InputError("mu_torsion_m" + at, "must be >= 0 m");
-      if (!(*b.fn_max.at(p, i) > 0)) throw InputError("fn_max_N" + at, "must be > 0 N");
+      if (!(std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) > 1e-12)) throw InputError(at("push_dirs"), "must not be zero");
+      if (!(*b.mu.at(p, i) >= 0)) throw InputError(at("mu"), "must be >= 0");
+      if (!(*b.mu_t.at(p, i) >= 0)) throw InputError(at("mu_torsion_m"), "must be >= 0 m");
+      if (!(*b.fn_max.at(p, i) > 0)) throw InputError(at("fn_max_N"), "must be > 0 N");
     }
   return b;
 }
@@ -256,6 +263,43 @@ void bind_force_solver(py::module_& m) {
         return d;
       },
       py::arg("k"), py::arg("count"), py::arg("seed"), py::arg("criterion") = "linf");
+  // The benchmark's in-process baseline: the same problems as solve() would get (the same
+  // arrays, built into ForceProblems before the clock starts), solved by the C++ loop alone,
+  // without Python, numpy or the output arrays; the thread CPU time per solve [us] of each of
+  // `repeats` passes. python/bench/bench_force_solver.py interleaves it with its Python calls,
+  // so both see the same machine load.
+  m.def(
+      "_time_solves",
+      [](py::handle points, py::handle push_dirs, py::handle mu, py::handle wrenches, py::handle fn_max,
+         const std::string& criterion, int repeats) {
+        if (repeats < 1) throw InputError("repeats", "must be >= 1");
+        const Criterion c = parse_criterion(criterion, "criterion");
+        const Batch b = read_batch(points, push_dirs, mu, wrenches, py::float_(0.0), fn_max);
+        std::vector<ForceProblem> probs(static_cast<std::size_t>(b.n));
+        for (py::ssize_t p = 0; p < b.n; ++p) {
+          ForceProblem& q = probs[static_cast<std::size_t>(p)];
+          if (p > 0) q = probs[static_cast<std::size_t>(p - 1)];  // fill_problem keeps shared contacts
+          q.criterion = c;
+          fill_problem(b, p, q);
+        }
+        std::vector<double> us(static_cast<std::size_t>(repeats));
+        {
+          py::gil_scoped_release nogil;
+          ForceSolverWorkspace ws(8);
+          const ForceSolverSettings st;
+          ForceSolution sol;
+          for (double& t : us) {
+            timespec t0{}, t1{};
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
+            for (const ForceProblem& q : probs) solve_forces(q, st, ws, sol);
+            clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
+            t = (1e6 * double(t1.tv_sec - t0.tv_sec) + 1e-3 * double(t1.tv_nsec - t0.tv_nsec)) / double(probs.size());
+          }
+        }
+        return us;
+      },
+      py::arg("points_m"), py::arg("push_dirs"), py::arg("mu"), py::arg("wrenches"), py::arg("fn_max_N"),
+      py::arg("criterion") = "linf", py::arg("repeats") = 1);
   py::class_<PyForceSolver>(m, "ForceSolver")
       .def(py::init<const std::string&, int, double>(), py::arg("criterion") = "linf", py::arg("max_iterations") = 60,
            py::arg("tol") = 1e-9)

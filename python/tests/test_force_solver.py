@@ -158,3 +158,17 @@ def test_agrees_with_cvxpy_clarabel():
     for i in range(10):
         ref = cvxpy_linf(p["points_m"][i], p["push_dirs"][i], p["mu"][i], p["fn_max_N"][i], p["wrenches"][i])
         assert r["value"][i] == pytest.approx(ref, rel=1e-6)
+
+
+def test_time_solves_times_the_same_problems():
+    # the bench's in-process baseline: one CPU time per pass, arrays checked like solve's
+    p = softgrasp._softgrasp._bench_problems(3, 10, 1003)
+    args = (p["points_m"], p["push_dirs"], p["mu"], p["wrenches"], p["fn_max_N"])
+    t = softgrasp._softgrasp._time_solves(*args, repeats=3)
+    assert len(t) == 3 and all(x > 0 for x in t)
+    with pytest.raises(softgrasp.InputError) as e:
+        softgrasp._softgrasp._time_solves(*args, repeats=0)
+    assert e.value.field == "repeats"
+    with pytest.raises(softgrasp.InputError) as e:
+        softgrasp._softgrasp._time_solves(p["points_m"], p["push_dirs"], -p["mu"], p["wrenches"], p["fn_max_N"])
+    assert e.value.field == "mu[0, 0]"
