@@ -49,36 +49,14 @@ softgrasp::cli::Command add_plan_command(CLI::App& parent) {
   p->add_option("--lcm-url", a->lcm_url, "LCM provider of --publish (default udpm://239.255.76.67:7667?ttl=0)");
   c.run = [a, seed, nodes, starts, k, file = c.file]() {
     PlanSetup setup = read_plan_input(load_document(*file));
-    if (!a->method.empty()) setup.options.method = parse_plan_method(a->method, "--method");
-    if (!a->criterion.empty()) {
-      apply_plan_criterion(a->criterion, "--criterion", setup);
-      check_plan_objective(setup, "--criterion");
-    }
-    // A given option is used or refused, never ignored (issue 18: --starts 0 was dropped silently).
-    const bool exhaustive = setup.options.method == PlanMethod::kExhaustive;
-    if (nodes->count() > 0) {
-      if (a->nodes < 1) throw InputError("--nodes", "must be >= 1, got " + std::to_string(a->nodes));
-      if (!exhaustive) throw InputError("--nodes", "applies to --method exhaustive (the local methods choose their own coarse nodes)");
-      setup.options.exhaustive_nodes = a->nodes;
-    }
-    if (starts->count() > 0) {
-      if (a->starts < 1) throw InputError("--starts", "must be >= 1, got " + std::to_string(a->starts));
-      if (exhaustive) throw InputError("--starts", "applies to --method continuous, fd or stochastic (exhaustive has no starts)");
-      setup.options.starts = a->starts;
-    }
-    if (k->count() > 0 && a->k < 1) throw InputError("-k", "must be >= 1, got " + std::to_string(a->k));
-    if (seed->count() > 0) {
-      if (a->seed < 0) throw InputError("--seed", "must be >= 0, got " + std::to_string(a->seed));
-      setup.options.stochastic.seed = static_cast<std::uint64_t>(a->seed);
-    }
-    if (a->k > 0) {
-      if (!setup.problem.patches.empty() || !setup.problem.fixed.empty())
-        throw InputError("-k", "cannot change k of a file that lists patches or fixed contacts");
-      setup.problem.k = a->k;
-      if (setup.problem.hand.fingers.size() != 1 && static_cast<int>(setup.problem.hand.fingers.size()) != a->k)
-        throw InputError("-k", "the file's hand lists " + std::to_string(setup.problem.hand.fingers.size()) +
-                                   " fingers: give as many contacts, or one finger entry for all");
-    }
+    PlanOverrides o;
+    o.method = a->method;
+    o.criterion = a->criterion;
+    if (nodes->count() > 0) o.nodes = a->nodes;
+    if (starts->count() > 0) o.starts = a->starts;
+    if (k->count() > 0) o.k = a->k;
+    if (seed->count() > 0) o.seed = a->seed;
+    apply_plan_overrides(o, setup);
     enforce_plausible(check_plausible(setup.problem), a->allow_implausible, std::cerr);
     setup.options.quiet = a->quiet || a->json;
     if (!a->out.empty()) cli::check_writable(a->out, "--out");   // every output checked before the work
