@@ -24,6 +24,8 @@ PKGS=(
   python3-matplotlib
   # triangle meshes (OBJ, STL, PLY) for scanned objects (host/softgrasp/mesh)
   libassimp-dev
+  # headless browser: tests/host/io/test_plan_view renders the --view page and checks it drew
+  chromium
 )
 
 missing=()
