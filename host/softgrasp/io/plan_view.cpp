@@ -91,7 +91,7 @@ std::string plan_view_html(const PlanSetup& setup, const Plan& plan) {
   scene["disc_radius_m"] = 0.12 * extent;
   scene["extent_m"] = extent * 1.6;
   scene["axis_length_m"] = extent * 1.4;
-  scene["cone_height_m"] = sphere ? std::fmin(2 * r_tip, 0.6 * extent) : 0.4 * extent;
+  scene["cone_height_m"] = sphere ? std::fmin(3.2 * r_tip, extent) : 0.4 * extent;  // beyond the fingertip
   scene["arrow_m_per_N"] = 0.6 * extent / fmax;  // the largest arrow is 0.6 of the object's size
   std::string cap;
   char line[400];

@@ -81,7 +81,7 @@ function tipItems(items, c){
   if (S.tip_radius_m){ const C = rot(c.tip_center_m);
     items.push({d:C[1], f:()=>{ const P = proj(C), R = scale()*S.tip_radius_m;
       const gr = g.createRadialGradient(P[0]-0.35*R, P[1]-0.35*R, 0.1*R, P[0], P[1], R);
-      gr.addColorStop(0, 'rgba(240,240,255,0.9)'); gr.addColorStop(1, 'rgba(70,80,120,0.9)');
+      gr.addColorStop(0, 'rgba(240,240,255,0.65)'); gr.addColorStop(1, 'rgba(70,80,120,0.65)');
       g.fillStyle = gr; g.beginPath(); g.arc(P[0], P[1], R, 0, 2*Math.PI); g.fill(); }});
   } else {  // a flat pad: a small disc on the surface
     const [t, o] = basis(c.normal), pts = [];
