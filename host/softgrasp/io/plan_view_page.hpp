@@ -39,7 +39,7 @@ function rot(p){ const cy=Math.cos(yaw), sy=Math.sin(yaw), cp=Math.cos(pitch), s
   const x = cy*p[0] + sy*p[1], y = -sy*p[0] + cy*p[1], z = p[2];
   return [x, cp*y - sp*z, sp*y + cp*z]; }
 function scale(){ return zoom*0.38*Math.min(cv.width, cv.height)/S.extent_m; }
-function proj(q){ const s = scale(); return [cv.width/2 + s*q[0], cv.height/2 - s*q[2], q[1]]; }
+function proj(q){ const s = scale(); return [cv.width/2 + s*q[0], 0.56*cv.height - s*q[2], q[1]]; }  // below the caption
 const L = unit([0.4, -0.6, 0.7]);  // light, on the viewer's side (the viewer looks along +y)
 function poly(pts, fill, stroke){ const P = pts.map(proj); g.beginPath(); g.moveTo(P[0][0],P[0][1]);
   for (let i = 1; i < P.length; ++i) g.lineTo(P[i][0],P[i][1]); g.closePath();

@@ -5,6 +5,7 @@
 #include "sg_test.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <unistd.h>
 
 #include "softgrasp/io/document.hpp"
