@@ -135,9 +135,9 @@ void test_chromium_renders_without_error(void** /*state*/) {
   SG_ASSERT_TRUE_MSG(std::sscanf(st.c_str(), "ok pixels=%ld of %ld", &drawn, &total) == 2, "status: %s", st.c_str());
   // The canvas fills the window (800 px wide; --dump-dom's viewport is less than 600 high).
   SG_ASSERT_TRUE_MSG(total >= 800 * 400 && total <= 800 * 600, "canvas of %ld pixels", total);
-  // The apple (40 mm semi-axes, a view of 1.6 x 40 mm per 0.38 of the height) covers about 12 %
-  // of the canvas; the fingertips, cones, axes and labels add to it. Without the mesh it is ~3 %.
-  SG_ASSERT_TRUE_MSG(drawn > total / 12, "only %ld of %ld pixels drawn", drawn, total);
+  // Measured: 16 % of the canvas (the apple, 40 mm semi-axes in a view of 1.6 x 40 mm per 0.38
+  // of the height, ~12 %; the fingertips, cones, axes and labels); 7 % with no face drawn.
+  SG_ASSERT_TRUE_MSG(drawn > total / 8, "only %ld of %ld pixels drawn", drawn, total);
 }
 
 void test_chromium_reports_a_script_error(void** /*state*/) {
