@@ -106,7 +106,7 @@ void test_closing_tags_in_labels_are_escaped(void** /*state*/) {
 // Headless Chromium's DOM after the page ran: the text of <div id="status">, or why not.
 bool chromium_present() { return std::system("command -v chromium >/dev/null 2>&1") == 0; }
 
-std::string rendered_status(const std::string& html, const char* name) {
+std::string rendered_status(const std::string& html, const char* name, std::string* dom_out = nullptr) {
   const std::string path = "/tmp/sg_test_plan_view_" + std::to_string(getpid()) + "_" + name + ".html";
   std::ofstream(path) << html;
   const std::string cmd = "timeout 120 chromium --headless=new --no-sandbox --disable-gpu --window-size=800,600 "
@@ -118,6 +118,7 @@ std::string rendered_status(const std::string& html, const char* name) {
     pclose(f);
   }
   std::remove(path.c_str());
+  if (dom_out) *dom_out = dom;
   const std::string key = "<div id=\"status\">";
   const size_t a = dom.find(key);
   if (a == std::string::npos) return "no status in the DOM (" + std::to_string(dom.size()) + " bytes)";
@@ -154,6 +155,31 @@ void test_chromium_reports_a_script_error(void** /*state*/) {
   SG_ASSERT_TRUE_MSG(st.rfind("error: ", 0) == 0 && st.find("no_such_function") != std::string::npos, "status: %s", st.c_str());
 }
 
+void test_chromium_selector_redraws_another_load(void** /*state*/) {
+  if (!chromium_present()) {
+    std::fprintf(stderr, "SKIP: chromium not installed (tools/install-deps.sh installs it as root)\n");
+    skip();
+  }
+  // Pick load 0 in the selector (the worst is another): the table names it and the page redraws.
+  assert_true(g_plan.evaluation.worst_load != 0);
+  std::string html = g_html;
+  html.insert(html.rfind("</body>"),
+              "<script>const s0 = document.getElementById('load'); s0.value = '0'; s0.onchange();</script>");
+  std::string dom;
+  const std::string st = rendered_status(html, "select", &dom);
+  SG_ASSERT_TRUE_MSG(st.rfind("ok pixels=", 0) == 0, "status: %s", st.c_str());
+  const std::string label = g_plan.evaluation.loads[0].label;
+  const std::string key = "<div id=\"table\">";
+  const size_t t = dom.find(key);
+  assert_true(t != std::string::npos);
+  SG_ASSERT_TRUE_MSG(dom.compare(t + key.size(), label.size() + 1, label + ":") == 0, "table: %.80s", dom.c_str() + t);
+  // Every load in the selector, marked held or slipped.
+  size_t options = 0;
+  for (size_t at = dom.find("<option"); at != std::string::npos; at = dom.find("<option", at + 1)) ++options;
+  assert_int_equal(options, g_plan.evaluation.loads.size());
+  assert_true(dom.find("class=\"held\"") != std::string::npos);
+}
+
 }  // namespace
 
 int main() {
@@ -162,6 +188,7 @@ int main() {
       cmocka_unit_test(test_closing_tags_in_labels_are_escaped),
       cmocka_unit_test(test_chromium_renders_without_error),
       cmocka_unit_test(test_chromium_reports_a_script_error),
+      cmocka_unit_test(test_chromium_selector_redraws_another_load),
   };
   return cmocka_run_group_tests(tests, plan_apple, nullptr);
 }
