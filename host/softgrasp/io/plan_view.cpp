@@ -100,8 +100,10 @@ std::string plan_view_html(const PlanSetup& setup, const Plan& plan) {
   cap += line;
   char tip[80] = "flat pad (disc)";
   if (sphere) std::snprintf(tip, sizeof tip, "sphere of %.1f mm radius", r_tip * 1000);
-  std::snprintf(line, sizeof line, "fingertip %s; min spacing %.1f mm; exclusion zones (blue): %s\n", tip,
-                setup.problem.min_distance_m * 1000, ex_words.empty() ? "none" : ex_words.c_str());
+  char spacing[60] = "no min spacing";
+  if (setup.problem.min_distance_m > 0) std::snprintf(spacing, sizeof spacing, "min spacing %.1f mm", setup.problem.min_distance_m * 1000);
+  std::snprintf(line, sizeof line, "fingertip %s; %s; exclusion zones (blue): %s\n", tip, spacing,
+                ex_words.empty() ? "none" : ex_words.c_str());
   cap += line;
   if (hold) {
     std::snprintf(line, sizeof line, "hold at the setpoints: %d of %zu loads held\n", plan.hold.prediction.held, ev.loads.size());
