@@ -32,6 +32,8 @@ PKGS=(
   # tools/lcm-spy.sh: LCM's Java library (lcm.jar, lcm.spy), the spy's charts (jchart2d), and
   # the JDK that builds the types' jar (javac, jar; the test of the spy's class path needs them)
   liblcm-java libjchart2d-java default-jdk-headless
+  # headless browser: tests/host/io/test_plan_view renders the --view page and checks it drew
+  chromium
 )
 
 missing=()
