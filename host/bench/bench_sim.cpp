@@ -96,12 +96,7 @@ int main(int argc, char** argv) {
   const std::string bin = argc > 3 ? argv[3] : std::string();
   const Scenario sc = read_scenario(load_document(file), "");
   const double T = sc.duration_s;
-  const double h_max = sc.integrator.h_max_s;
-  auto at = [&](double tol) {
-    IntegratorSettings s = tolerance_settings(sc.model, tol);
-    s.h_max_s = h_max;
-    return s;
-  };
+  auto at = [&](double tol) { return scenario_tolerance_settings(sc, tol); };
 
   const SimRun ref = run_sim_scenario(sc, at(kMinTolerance_m), T);
   const SimRun ref10 = run_sim_scenario(sc, at(10 * kMinTolerance_m), T);

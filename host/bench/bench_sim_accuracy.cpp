@@ -24,12 +24,7 @@ int main(int argc, char** argv) {
   const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
   const Scenario sc = read_scenario(load_document(file), "");
   const double T = sc.duration_s;
-  const double h_max = sc.integrator.h_max_s;
-  auto at = [&](double tol) {
-    IntegratorSettings s = tolerance_settings(sc.model, tol);
-    s.h_max_s = h_max;
-    return s;
-  };
+  auto at = [&](double tol) { return scenario_tolerance_settings(sc, tol); };
 
   const SimRun ref = run_sim_scenario(sc, at(kMinTolerance_m), T);
   IntegratorSettings rk4 = sc.integrator;

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "softgrasp/sim/accuracy.hpp"
 #include "softgrasp/sim/timeseries.hpp"
 
 namespace softgrasp {
@@ -69,6 +70,12 @@ SimRun run_sim_scenario_sampled(const Scenario& sc, const IntegratorSettings& se
 double median_of(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
+}
+
+IntegratorSettings scenario_tolerance_settings(const Scenario& sc, double tol_m) {
+  IntegratorSettings s = tolerance_settings(sc.model, tol_m);
+  s.h_max_s = sc.integrator.h_max_s;
+  return s;
 }
 
 }  // namespace softgrasp
