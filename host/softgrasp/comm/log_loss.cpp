@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -89,13 +90,18 @@ int64_t LogLoss::sequence_missing() const {
   return n;
 }
 
+int64_t LogLoss::unattributed() const {
+  const int64_t counted = std::max<int64_t>(socket_dropped, 0) + fragments_dropped + logger_dropped;
+  return std::max<int64_t>(sequence_missing() - counted, 0);
+}
+
 bool LogLoss::any() const {
   return socket_dropped > 0 || fragments_dropped > 0 || logger_dropped > 0 || sequence_missing() > 0;
 }
 
 std::string LogLoss::describe() const {
   std::string s;
-  char b[256];
+  char b[512];
   if (socket_dropped > 0) {
     std::snprintf(b, sizeof b,
                   "  %lld datagrams dropped by the kernel at lcm-logger's socket (its receive buffer was full: raise "
@@ -109,6 +115,13 @@ std::string LogLoss::describe() const {
   }
   if (logger_dropped > 0) {
     std::snprintf(b, sizeof b, "  %lld messages dropped by lcm-logger (it could not write fast enough)\n", static_cast<long long>(logger_dropped));
+    s += b;
+  }
+  if (unattributed() > 0) {
+    std::snprintf(b, sizeof b,
+                  "  at least %lld messages lost inside lcm-logger after the kernel delivered them (LCM queues at most "
+                  "30 per subscription while lcm-logger is behind: give it CPU, e.g. a core of its own or a lower nice value)\n",
+                  static_cast<long long>(unattributed()));
     s += b;
   }
   for (const auto& [ch, q] : sequences)

@@ -124,11 +124,30 @@ static void counters_show_the_numbers_left_out(void**) {
   assert_non_null(strstr(l.describe().c_str(), "SOFTGRASP_SETPOINTS: 4 messages missing by their counters (10 recorded)"));
 }
 
+// Place 4: what the counters miss beyond the kernel's, LCM's and lcm-logger's own counts was lost
+// inside lcm-logger (LCM's per-subscription queue). 6 missing by the counters in two channels,
+// 2 dropped by the kernel and 1 by the logger: at least 3 inside; none when the counts cover it.
+static void what_the_counts_do_not_cover_was_lost_inside_the_logger(void**) {
+  comm::LogLoss l;
+  l.socket_dropped = 2;
+  l.logger_dropped = 1;
+  l.sequences["SOFTGRASP_SETPOINTS"] = {10, 4};
+  l.sequences["SOFTGRASP_PLANT_COMMAND"] = {3, 2};
+  assert_int_equal(l.unattributed(), 3);
+  assert_non_null(strstr(l.describe().c_str(), "at least 3 messages lost inside lcm-logger"));
+  l.socket_dropped = 9;  // drops from a channel without a counter too: nothing left to say
+  assert_int_equal(l.unattributed(), 0);
+  assert_null(strstr(l.describe().c_str(), "inside lcm-logger"));
+  l.socket_dropped = -1;  // unknown kernel drops count as none
+  assert_int_equal(l.unattributed(), 5);
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(udp_drops_are_the_datagrams_that_did_not_fit),
       cmocka_unit_test(the_logger_reports_are_summed),
       cmocka_unit_test(counters_show_the_numbers_left_out),
+      cmocka_unit_test(what_the_counts_do_not_cover_was_lost_inside_the_logger),
   };
   return cmocka_run_group_tests_name("log_loss", tests, nullptr, nullptr);
 }

@@ -277,13 +277,40 @@ static int chain_in_netns(const std::string& dir, std::vector<std::string> hub_f
   return 0;
 }
 
+// The UDP counters of this process's network namespace (/proc/net/snmp, the line after the
+// "Udp:" header): datagrams delivered to sockets, and dropped for a full receive buffer.
+struct UdpCounters {
+  long long in_datagrams = 0, rcvbuf_errors = 0;
+};
+static UdpCounters udp_counters() {
+  std::ifstream in("/proc/net/snmp");
+  std::string header, values, line;
+  while (std::getline(in, line))
+    if (line.rfind("Udp: ", 0) == 0) {
+      if (header.empty()) header = line;
+      else { values = line; break; }
+    }
+  std::istringstream h(header), v(values);
+  std::string name, value;
+  UdpCounters c;
+  while (h >> name && v >> value) {
+    if (name == "InDatagrams") c.in_datagrams = std::atoll(value.c_str());
+    if (name == "RcvbufErrors") c.rcvbuf_errors = std::atoll(value.c_str());
+  }
+  return c;
+}
+
 // Inside the namespace: `softgrasp log` with the smallest receive buffer LCM can ask for, fed a
 // burst as fast as this process can publish while its lcm-logger is stopped (SIGSTOP: a logger
 // that falls behind, made certain). Setpoints 1 (alone), 2..kBurst+1 (the burst), and kBurst+2
 // (alone, after it resumed): the first and last reach the log, so what was recorded plus what the
-// log reports missing by the counters must be exactly kBurst + 2; and with the logger stopped,
-// every loss is the kernel's, so its drop count must equal the missing count. Returns 0 when
-// every check passed.
+// log reports missing by the counters must be exactly kBurst + 2. SIGSTOP is not instant: on a
+// second core LCM's receive thread may still read part of the burst, beyond the 30 messages
+// LCM queues per subscription, and drop the rest inside lcm-logger where no counter sees it.
+// So the kernel's part is checked against a second count, the namespace's own UDP counters
+// (/proc/net/snmp: RcvbufErrors; this namespace holds only our sockets), and what is missing
+// beyond it must be said as lost inside lcm-logger, no more than the namespace delivered.
+// Returns 0 when every check passed.
 static int burst_in_netns(const std::string& dir) {
   constexpr int kBurst = 5000;
   const std::string url = "udpm://239.255.76.67:7667?ttl=0";
@@ -292,6 +319,7 @@ static int burst_in_netns(const std::string& dir) {
     std::fprintf(stderr, "burst: %s\n", what.c_str());
     return 1;
   };
+  const UdpCounters before = udp_counters();
   Child logger;
   if (!logger.start({SOFTGRASP_BIN, "log", log, "--lcm-url", url + "&recv_buf_size=2048", "--channels", "SOFTGRASP_SETPOINTS"}, "burst-log"))
     return bad("cannot start softgrasp log");
@@ -336,7 +364,23 @@ static int burst_in_netns(const std::string& dir) {
   if (kd == std::string::npos) return bad("the kernel's drops were not reported");
   const size_t line = err.rfind('\n', kd);
   const long kernel = std::atol(err.c_str() + (line == std::string::npos ? 0 : line + 1));
-  if (kernel != missing) return bad("kernel drops " + std::to_string(kernel) + " != " + std::to_string(missing) + " missing by the counters");
+  const UdpCounters after = udp_counters();
+  const long rcvbuf_errors = static_cast<long>(after.rcvbuf_errors - before.rcvbuf_errors);
+  if (kernel != rcvbuf_errors)
+    return bad("kernel drops said " + std::to_string(kernel) + " != " + std::to_string(rcvbuf_errors) + " by the namespace's RcvbufErrors");
+  const long inside = missing - kernel;
+  if (inside < 0) return bad("more kernel drops (" + std::to_string(kernel) + ") than missing messages (" + std::to_string(missing) + ")");
+  const size_t il = err.find("messages lost inside lcm-logger");
+  if (inside > 0) {
+    if (il == std::string::npos) return bad(std::to_string(inside) + " messages lost beyond the kernel's drops, not said");
+    const size_t ls = err.rfind("at least ", il);
+    if (ls == std::string::npos || std::atol(err.c_str() + ls + 9) != inside) return bad("the loss inside lcm-logger is not said as " + std::to_string(inside));
+    const long delivered = static_cast<long>(after.in_datagrams - before.in_datagrams);
+    if (recorded + inside > delivered)
+      return bad(std::to_string(recorded) + " recorded + " + std::to_string(inside) + " lost inside > " + std::to_string(delivered) + " delivered");
+  } else if (il != std::string::npos) {
+    return bad("a loss inside lcm-logger said where the kernel's drops account for all");
+  }
   struct stat sb{};
   if (stat(log.c_str(), &sb) != 0) return bad("the log was not written");
   return 0;
