@@ -37,6 +37,7 @@
 #include "softgrasp/hil/firmware_target.hpp"
 #include "softgrasp/hil/process.hpp"
 #include "softgrasp/hil/report.hpp"
+#include "softgrasp/hil/rig.hpp"
 #include "softgrasp/io/document.hpp"
 #include "softgrasp/io/eval_input.hpp"
 #include "softgrasp/io/plan_report.hpp"
@@ -418,11 +419,6 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
     run_plan.contacts[static_cast<size_t>(f)].normal_force_limit_N = obs.limit_fn_N[f];
   }
   obs.damage_pressure_Pa = hp.damage_pressure_Pa;
-  char tmpl[] = "/tmp/sg-hil-XXXXXX";  // sockets: short paths (sun_path holds 108 bytes)
-  const char* cd = mkdtemp(tmpl);
-  const std::string can_dir = cd ? cd : "/tmp";
-  const std::string bus = "hil";
-  const std::string bin = cfg.bin_dir;
   std::ofstream run_txt(res.dir + "/run.txt");
   bool interrupted = false;
   // A real-time rig: the hub, the firmware, the plant and the bridge wake on time even on a
@@ -435,47 +431,19 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
     sp.sched_priority = cfg.realtime_priority;
     if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) say(spec.name + ": no real-time priority (" + std::strerror(errno) + "); running without");
   }
-  std::unique_ptr<FirmwareTarget> target;
-  std::string lcm_log = res.dir + "/hil.lcmlog";
+  Rig rig;
+  const std::string lcm_log = res.dir + "/hil.lcmlog";
   {
-    ProcessGroup group;
-    Process& hub = group.add("hub");
-    Process& plant = group.add("plant");
-    Process& bridge = group.add("bridge");
-    Process& logger = group.add("logger");
     try {
-      unlink(lcm_log.c_str());
-      hub.start({bin + "/softgrasp-canhub", bus, "--dir", can_dir, "--log", res.dir + "/can.log", "--seed", std::to_string(cfg.seed)},
-                res.dir + "/hub.out", res.dir + "/hub.err", "softgrasp-canhub");
-      struct stat sb{};
-      const std::string hub_sock = can_dir + "/" + bus + ".hub";
-      for (int i = 0; i < 500 && stat(hub_sock.c_str(), &sb) != 0 && hub.alive(); ++i) usleep(10000);
-      if (stat(hub_sock.c_str(), &sb) != 0) throw std::runtime_error("softgrasp-canhub never bound " + hub_sock + ": " + hub.err());
-
-      target = cfg.target == "qemu" ? make_qemu_target(cfg.build_dir) : make_posix_target(bin);
-      FirmwareLaunch fl{res.dir, can_dir, bus};
-      target->start(fl);
-      const std::vector<std::string> servo = target->servo_paths();
-      if (servo.size() != 3) throw std::runtime_error("the firmware target gave " + std::to_string(servo.size()) + " servo lines, not 3");
-
-      const Eigen::Quaterniond& q = hp.placement.R_HO;
-      const Eigen::Vector3d& p = hp.placement.p_HO_m;
-      auto d = [](double v) {
-        char b[64];
-        std::snprintf(b, sizeof b, "%.17g", v);
-        return std::string(b);
-      };
-      plant.start({bin + "/softgrasp-plant", "--servo", servo[0], servo[1], servo[2], "--can", "sim:" + bus, "--can-dir", can_dir, "--plan", hp.path,
-                   "--object-position", d(p.x()) + "," + d(p.y()) + "," + d(p.z()), "--object-quat", d(q.w()) + "," + d(q.x()) + "," + d(q.y()) + "," + d(q.z()), "--lcm-url",
-                   cfg.lcm_url, "--report", res.dir + "/plant.json", "--seed", std::to_string(cfg.seed)},
-                  res.dir + "/plant.out", res.dir + "/plant.err", "softgrasp-plant");
-      if (!plant.wait_for_line("softgrasp-plant ready", 20.0))
-        throw std::runtime_error("softgrasp-plant did not get ready (" + (plant.alive() ? std::string("no ready line in 20 s") : "exit " + std::to_string(plant.status())) +
-                                 "): " + plant.err());
-      const std::string refresh_ms = std::to_string(std::lround(1e3 * target->setpoint_period_s()));
-      bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + can_dir + "/" + bus, "--lcm-url", cfg.lcm_url, "--refresh-ms", refresh_ms}, res.dir + "/bridge.out",
-                   res.dir + "/bridge.err", "softgrasp-bridge");
-      logger.start({bin + "/softgrasp", "log", lcm_log, "--lcm-url", cfg.lcm_url}, res.dir + "/log.out", res.dir + "/log.err", "softgrasp log");
+      RigConfig rc;
+      rc.bin_dir = cfg.bin_dir;
+      rc.build_dir = cfg.build_dir;
+      rc.target = cfg.target;
+      rc.dir = res.dir;
+      rc.lcm_url = cfg.lcm_url;
+      rc.seed = cfg.seed;
+      rig.start(rc, hp.path, hp.placement);
+      FirmwareTarget* target = &rig.target();
 
       auto lcm = comm::open_lcm(cfg.lcm_url);
       const int64_t t0 = now_us();
@@ -616,10 +584,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
             sc.fixture_off = true;
             command("fixture", 0, 0, zero, 0, 0, "the grasp alone holds the object");
             if (spec.kind == ScenarioKind::kCanDrop) {
-              const std::string st = sim_hub_control(can_dir + "/" + bus, "stats");
+              const std::string st = sim_hub_control(rig.bus_path(), "stats");
               sc.hub_rx0 = stat_field(st, "received");
               sc.hub_drop0 = stat_field(st, "dropped");
-              sim_hub_control(can_dir + "/" + bus, "set drop=" + strfmt("%g", kCanDropP));
+              sim_hub_control(rig.bus_path(), "set drop=" + strfmt("%g", kCanDropP));
               sc.drop_on = true;
               obs.fault_t_s = t;
               say(spec.name + strfmt(": hub drops %.0f %% from now", 100 * kCanDropP));
@@ -704,7 +672,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
               obs.fault_t_s = t;
               event("load", static_cast<int>(sc.next) + 1, zero, "fault: softgrasp-bridge killed");
               pump(5);  // the event reaches the logger before the bridge goes
-              bridge.stop(SIGKILL, 1.0);
+              rig.kill_bridge();
               sc.bridge_down = true;
               sc.bridge_restart_at = t + kBridgeDownS;
               obs.contacts_kept_while_down = true;
@@ -758,9 +726,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
             if (!mon.all_contacts()) obs.contacts_kept_while_down = false;
             if (t >= sc.bridge_restart_at) {
               ++bridge_gen;
-              const std::string tag = res.dir + "/bridge" + std::to_string(bridge_gen);
-              bridge.start({bin + "/softgrasp-bridge", "--can", "sim:" + can_dir + "/" + bus, "--lcm-url", cfg.lcm_url, "--refresh-ms", refresh_ms}, tag + ".out", tag + ".err",
-                           "softgrasp-bridge");
+              rig.restart_bridge("bridge" + std::to_string(bridge_gen));
               sc.bridge_down = false;
               sc.bridge_restarted_t = t;
               const long before = mon.status_count;
@@ -778,10 +744,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
           if ((steps_over && spec.kind != ScenarioKind::kFtSilent && spec.kind != ScenarioKind::kServoOverload && spec.kind != ScenarioKind::kBridgeKilled) ||
               (!hand_holding && sc.fixture_off && !sc.bridge_down)) {
             if (sc.drop_on) {
-              const std::string st = sim_hub_control(can_dir + "/" + bus, "stats");
+              const std::string st = sim_hub_control(rig.bus_path(), "stats");
               obs.hub_received = stat_field(st, "received") - sc.hub_rx0;
               obs.hub_dropped = stat_field(st, "dropped") - sc.hub_drop0;
-              sim_hub_control(can_dir + "/" + bus, "set drop=0");
+              sim_hub_control(rig.bus_path(), "set drop=0");
               sc.drop_on = false;
             }
             if (steps_over || !hand_holding) {
@@ -799,10 +765,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
         sc.ended = true;
       }
       if (sc.drop_on) {
-        const std::string st = sim_hub_control(can_dir + "/" + bus, "stats");
+        const std::string st = sim_hub_control(rig.bus_path(), "stats");
         obs.hub_received = stat_field(st, "received") - sc.hub_rx0;
         obs.hub_dropped = stat_field(st, "dropped") - sc.hub_drop0;
-        sim_hub_control(can_dir + "/" + bus, "set drop=0");
+        sim_hub_control(rig.bus_path(), "set drop=0");
       }
       pump(300);
       obs.run_exit = runner.finished() ? runner.exit_code() : 1;
@@ -847,23 +813,16 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
       res.files.push_back(res.dir + "/timeseries.csv");
 
       usleep(300000);  // lcm-logger flushes every 100 ms
-      logger.stop(SIGINT, 5.0);
-      plant.stop(SIGTERM, 3.0);
-      bridge.stop(SIGTERM, 2.0);
-      target->stop();
-      hub.stop(SIGTERM, 2.0);
     } catch (const std::exception& e) {
       res.error = e.what();
       say(spec.name + ": " + res.error);
     }
-    group.stop_all();
-    if (target) target->stop();
+    rig.stop();
   }
   if (rt) {
     sched_param sp{};
     sched_setscheduler(0, SCHED_OTHER, &sp);
   }
-  if (!can_dir.empty() && can_dir != "/tmp") run_bounded({"/bin/rm", "-rf", can_dir}, 10);
 
   // ---- after the run: the plant's report, the hub's log, the LCM log
   try {
@@ -890,10 +849,10 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
   res.files.push_back(lcm_log);
   res.files.push_back(res.dir + "/can.log");
   JudgeOptions jo = cfg.judge;
-  if (target && !target->timing_is_real()) jo.timing_asserts = jo.control_asserts = false;
-  if (target) {
-    jo.ft_silent_s = target->ft_silent_s();
-    jo.servo_reply_timeout_s = target->servo_reply_timeout_s();
+  if (rig.has_target() && !rig.target().timing_is_real()) jo.timing_asserts = jo.control_asserts = false;
+  if (rig.has_target()) {
+    jo.ft_silent_s = rig.target().ft_silent_s();
+    jo.servo_reply_timeout_s = rig.target().servo_reply_timeout_s();
   }
   res.verdict = judge(spec, obs, jo);
   if (!res.error.empty()) {
