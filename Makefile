@@ -1,7 +1,8 @@
 # softgrasp: the entry point. Quick start on a fresh Debian 12 machine (as root):
-#   make demo     # plan the optimal 3-finger grasp of the apple preset, write its view
+#   make demo     # plan the optimal 3-finger grasp of the apple, check it (eval, sim --hold, HIL)
 #   make test     # build everything and run every suite
-# Other targets: deps, build, install (PREFIX=...), firmware, fuzz, bench, bench-methods, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
+#   make hand     # the simulated hand kept up for your own `softgrasp run` (root; Ctrl-C stops it)
+# Other targets: deps, deps-demo, build, install (PREFIX=...), firmware, fuzz, bench, bench-methods, flash (PORT=/dev/ttyUSB0), clean. SAN=1 builds with ASan+UBSan (own build dir).
 
 SHELL := /bin/bash
 JOBS  ?= $(shell nproc)
@@ -18,22 +19,33 @@ SOFTGRASP := $(BUILD)/bin/softgrasp
 # python3 with mujoco, cantools, cvxpy, clarabel), else Debian's python3.
 PY ?= $(shell [ -x /opt/softgrasp-venv/bin/python ] && echo /opt/softgrasp-venv/bin/python || echo /usr/bin/python3)
 
-.PHONY: all deps build firmware fuzz test demo bench bench-methods clean help flash hil install
+.PHONY: all deps deps-demo build build-demo firmware fuzz test demo hand bench bench-methods clean help flash hil install
 
 all: build
 
 help:
-	@sed -n '1,6p' Makefile
+	@sed -n '1,7p' Makefile
 
-# System packages (apt-get, idempotent; `apt-get update` only when something is missing).
+# System packages (apt-get, idempotent; `apt-get update` only when something is missing):
+# deps-demo what the demo and the served hand need; deps everything (tests, firmware, fuzzing,
+# the Python package, Java, the browser, PyPI).
 deps:
-	@bash tools/install-deps.sh
+	@bash tools/install-deps.sh all
+deps-demo:
+	@bash tools/install-deps.sh demo
 
-$(BUILD)/CMakeCache.txt: CMakeLists.txt
-	cmake -S . -B $(BUILD) $(CMAKE_FLAGS)
-
-build: deps $(BUILD)/CMakeCache.txt
+# Configured every time (about 1 s): packages installed since the last run (say, `make test`'s
+# after `make demo`'s) are found, and what they enable (the Python package) is built.
+build: deps
+	@cmake -S . -B $(BUILD) $(CMAKE_FLAGS) > /dev/null
 	cmake --build $(BUILD) -j $(JOBS)
+
+# Only the programs `make demo` and `make hand` run: the CLI, the HIL, and the chain it starts
+# (hub, firmware on the POSIX port, plant, bridge); no test, bench or Python target.
+DEMO_TARGETS := softgrasp softgrasp-hil softgrasp-canhub softgrasp_fw_posix softgrasp-plant softgrasp-bridge
+build-demo: deps-demo
+	@cmake -S . -B $(BUILD) $(CMAKE_FLAGS) > /dev/null
+	cmake --build $(BUILD) -j $(JOBS) --target $(DEMO_TARGETS)
 
 # ARM cross builds of the hand firmware: $(BUILD)/firmware/softgrasp-{stm32f4.elf,bin,hex,qemu.elf},
 # with a size report; fails over 64 KiB flash or 32 KiB static RAM (firmware/firmware.mk).
@@ -64,7 +76,7 @@ test: build
 	@bash tests/run_suites.sh $(BUILD)/tests
 
 DEMO_DIR := $(BUILD)/demo
-demo: build
+demo: build-demo
 	@mkdir -p $(DEMO_DIR)
 	$(SOFTGRASP) plan examples/apple_plan.yaml --out $(DEMO_DIR)/apple_plan.json --view $(DEMO_DIR)/apple_plan.html
 	@echo
@@ -78,6 +90,18 @@ demo: build
 	$(BUILD)/bin/softgrasp-hil --scenario nominal --plan $(DEMO_DIR)/apple_plan.json --out $(DEMO_DIR)/hil --loads 12 --summary
 	@echo
 	@echo "demo: plan $(DEMO_DIR)/apple_plan.json, 3D view $(DEMO_DIR)/apple_plan.html (open it in a browser), HIL plots $(DEMO_DIR)/hil/nominal/*.png"
+
+# The simulated hand kept up for your own commands (root): firmware, plant (the object placed for
+# PLAN) and bridge in the network namespace softgrasp-hand; prints the `ip netns exec
+# softgrasp-hand softgrasp run ...` that runs PLAN on it; Ctrl-C stops it. PLAN defaults to the
+# demo's plan (planned when missing).
+PLAN ?= $(DEMO_DIR)/apple_plan.json
+hand: build-demo
+	@mkdir -p $(DEMO_DIR)
+	@if [ ! -f "$(PLAN)" ]; then \
+	  if [ "$(PLAN)" = "$(DEMO_DIR)/apple_plan.json" ]; then $(SOFTGRASP) plan examples/apple_plan.yaml --out $(PLAN) > /dev/null; \
+	  else echo "make hand: PLAN=$(PLAN): no such file (write one with softgrasp plan ... --out $(PLAN))" >&2; exit 2; fi; fi
+	$(BUILD)/bin/softgrasp-hil --serve --plan $(PLAN)
 
 # Hardware-in-the-loop (root: a private network namespace): every scenario on the POSIX firmware
 # (TARGET=qemu: the ARM image in QEMU); the plan of `make demo` (a preload plan for the hand's

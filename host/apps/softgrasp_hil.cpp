@@ -8,6 +8,9 @@
 // runs each scenario, deletes the namespace (also on failure or SIGINT/SIGTERM). Without --plan it
 // plans the apple (examples/apple_plan.yaml) with the softgrasp CLI. Writes DIR/hil_report.json,
 // DIR/hil_report.txt and per scenario DIR/NAME/ (LCM log, candump log, CSV, PNG plots).
+// With --serve [--serve-seconds S] [--netns NAME]: no scenario; the simulated hand is kept up in
+// the namespace NAME (default softgrasp-hand) for the user's own `ip netns exec NAME softgrasp
+// run ...` (it prints that command), until Ctrl-C or S seconds (host/softgrasp/hil/serve.hpp).
 // Last line: `hil: N passed, M failed`. Exit 0 when every scenario passed, 1 when one failed,
 // 2 for bad arguments or a bad plan file, 3 when the chain could not be set up (not root...).
 #include <poll.h>
@@ -29,6 +32,7 @@
 #include "softgrasp/hil/chain.hpp"
 #include "softgrasp/hil/process.hpp"
 #include "softgrasp/hil/report.hpp"
+#include "softgrasp/hil/serve.hpp"
 #include "softgrasp_fw/hand_protocol.h"
 #include "tool_main.hpp"
 
@@ -116,7 +120,7 @@ int main(int argc, char** argv) {
   int loads = 0, fault_loads = 2, retries = 1;
   uint64_t seed = 1;
   bool no_plots = false, no_timing = false, summary = false, bench = false, no_realtime = false, penetration = false;
-  double timeout_s = 120, object_z_m = 0.14;
+  double timeout_s = 120, object_z_m = kDefaultContactHeight_m;
   app.add_option("--target", target, "firmware under test: posix (default) or qemu");
   app.add_option("--scenario", scenario, "scenario(s), comma-separated, or all (default): " + scenario_names());
   app.add_option("--plan", plan_path, "plan file (softgrasp plan --out); default: plan examples/apple_plan.yaml");
@@ -152,12 +156,39 @@ int main(int argc, char** argv) {
   app.add_flag("--no-timing-asserts", no_timing, "report latency, jitter and failsafe times without asserting them");
   app.add_flag("--summary", summary, "print a short summary per scenario instead of the full table");
   app.add_flag("--bench", bench, "print the latency p99, loop jitter and bus load against the direct hub round trip");
+  bool serve = false;
+  double serve_s = 0;
+  std::string serve_ns = kServeNamespace;
+  app.add_flag("--serve", serve,
+               "no scenario: keep the simulated hand (firmware, plant with the object placed for the plan, bridge) up in a network "
+               "namespace for your own softgrasp run (the command is printed); Ctrl-C stops it");
+  app.add_option("--serve-seconds", serve_s, "with --serve: stop after this many seconds (default 0: on Ctrl-C only)")->check(CLI::NonNegativeNumber);
+  app.add_option("--netns", serve_ns, "with --serve: the network namespace's name (default softgrasp-hand)");
   app.add_option("--in-netns", netns_dir, "(internal) run inside the namespace")->group("");
   app.add_option("--lcm-url", lcm_url, "(internal) LCM URL inside the namespace")->group("");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return softgrasp::tool::parse_exit("softgrasp-hil", app, e);
+  }
+  if (serve) {
+    for (const char* o : {"--scenario", "--loads", "--fault-loads", "--retries", "--bench", "--summary", "--no-plots", "--no-timing-asserts", "--timeout",
+                          "--force-scale", "--force-limit-ratio", "--hold-mode", "--penetration-target"})
+      if (app.count(o) > 0) {
+        std::fprintf(stderr, "softgrasp-hil: %s: a scenario option; --serve runs none (give the run's options to softgrasp run)\n", o);
+        return 2;
+      }
+    if (app.count("--out") == 0) out_dir = "build/hand";
+  } else {
+    for (const char* o : {"--serve-seconds", "--netns"})
+      if (app.count(o) > 0) {
+        std::fprintf(stderr, "softgrasp-hil: %s: only with --serve\n", o);
+        return 2;
+      }
+  }
+  if (serve_ns.empty() || serve_ns.size() > 32 || serve_ns.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_") != std::string::npos) {
+    std::fprintf(stderr, "softgrasp-hil: --netns: expected 1-32 of a-z 0-9 - _, got '%s'\n", serve_ns.c_str());
+    return 2;
   }
   const std::string bin_dir = dir_of(self_exe());
   const std::string build_dir = dir_of(bin_dir);
@@ -220,9 +251,24 @@ int main(int argc, char** argv) {
       return 2;
     }
     std::unique_ptr<NetNamespace> ns;
+    const std::string pidfile = "/run/" + serve_ns + ".pid";
     try {
       if (geteuid() == 0) remove_stale_namespaces("sg-hil-");
-      ns = std::make_unique<NetNamespace>("sg-hil-" + std::to_string(getpid()));
+      if (serve && geteuid() == 0) {
+        // One served hand per name: a live server keeps it; a killed one's namespace is removed.
+        struct stat sb{};
+        if (stat(("/run/netns/" + serve_ns).c_str(), &sb) == 0) {
+          const long other = std::atol(slurp_file(pidfile).c_str());
+          if (other > 0 && kill(static_cast<pid_t>(other), 0) == 0) {
+            std::fprintf(stderr, "softgrasp-hil: a hand is already served in network namespace %s (pid %ld): stop it (Ctrl-C in its terminal) or give --netns NAME\n",
+                         serve_ns.c_str(), other);
+            return 3;
+          }
+          run_bounded({"/usr/sbin/ip", "netns", "del", serve_ns}, 10);
+        }
+      }
+      ns = std::make_unique<NetNamespace>(serve ? serve_ns : "sg-hil-" + std::to_string(getpid()));
+      if (serve) write_text_atomically(pidfile, std::to_string(getpid()) + "\n");
     } catch (const std::exception& e) {
       std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
       return 3;
@@ -237,6 +283,10 @@ int main(int argc, char** argv) {
       }
       if (a.rfind("--plan=", 0) == 0 || a.rfind("--out=", 0) == 0) continue;
       args.push_back(a);
+    }
+    if (serve && app.count("--netns") == 0) {
+      args.push_back("--netns");
+      args.push_back(serve_ns);
     }
     args.push_back("--plan");
     args.push_back(plan_path);
@@ -263,7 +313,8 @@ int main(int argc, char** argv) {
     }
     inner.stop(SIGKILL, 1.0);
     ns.reset();  // ip netns del
-    if (interrupt_requested()) return 128 + interrupt_signal();
+    if (serve) std::remove(pidfile.c_str());
+    if (interrupt_requested() && !serve) return 128 + interrupt_signal();  // Ctrl-C is how a served hand stops
     return rc;
   }
 
@@ -274,6 +325,22 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "softgrasp-hil: %s\n", e.what());
     return 2;
+  }
+  if (serve) {
+    ServeOptions so;
+    so.rig.bin_dir = bin_dir;
+    so.rig.build_dir = build_dir;
+    so.rig.target = target;
+    so.rig.dir = out_dir;
+    so.rig.lcm_url = lcm_url;
+    so.rig.seed = seed;
+    so.netns = serve_ns;
+    so.seconds = serve_s;
+    so.contact_height_m = object_z_m;
+    so.gains = gains;
+    so.print = [](const std::string& s) { out(s + "\n"); };
+    mkdir_p(out_dir);
+    return serve_hand(hp, so);
   }
   ChainConfig cfg;
   cfg.bin_dir = bin_dir;

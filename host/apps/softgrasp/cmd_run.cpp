@@ -20,6 +20,7 @@
 #include "softgrasp/comm/plan_message.hpp"
 #include "softgrasp/comm/plan_runner.hpp"
 #include "softgrasp/common/error.hpp"
+#include "softgrasp/hil/placement.hpp"
 #include "softgrasp/io/document.hpp"
 #include "softgrasp/io/eval_input.hpp"
 #include "softgrasp/io/plan_report.hpp"
@@ -59,7 +60,8 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
         quat{1.0, 0.0, 0.0, 0.0}, gains;
     std::string fingertip_radius = "0";
     double timeout_s = 30, hold_s = 2, approach_s = 2, contact_s = 5, force_limit_N = 0, hand_timeout_s = 2, force_scale = 1;
-    bool tare = false;
+    double contact_height_m = hil::kDefaultContactHeight_m;
+    bool tare = false, place_for_hand = false;
   };
   auto a = std::make_shared<Args>();
   cli::Command c;
@@ -73,6 +75,13 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
       ->delimiter(',')->expected(3);
   p->add_option("--object-quat", a->quat, "object orientation in the hand frame, unit quaternion W,X,Y,Z (default 1,0,0,0; softgrasp-hil prints the one it places the object at)")
       ->delimiter(',')->expected(4);
+  p->add_flag("--place-for-hand", a->place_for_hand,
+              "place the object where the three-finger hand reaches the plan's contacts, as softgrasp-hil does: each contact "
+              "assigned to the finger at its azimuth, the contacts' plane parallel to the palm, their centroid on the palm axis at "
+              "--contact-height-m (instead of --object-position and --object-quat)");
+  p->add_option("--contact-height-m", a->contact_height_m,
+                "with --place-for-hand: height of the contacts' centroid above the palm [m] (default 0.14)")
+      ->check(CLI::Range(0.02, 0.2));
   p->add_option("--target", a->target, "command the plan's penetration setpoints (default) or its planned normal forces: penetration|force");
   p->add_option("--force-scale", a->force_scale, "with --target force: command the plan's forces x this (default 1: a plan of preloads for the hand's model is "
                 "commanded as it is)")
@@ -91,7 +100,7 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
   p->add_option("--force-limit-N", a->force_limit_N, "normal force limit per finger [N] (default: the plan's damage limits)")->check(CLI::NonNegativeNumber);
   p->add_option("--hand-timeout", a->hand_timeout_s, "seconds without hand status before the run fails (default 2)")->check(CLI::PositiveNumber);
   p->add_flag("--tare", a->tare, "re-tare the fingertip F/T sensors before the approach");
-  c.run = [a, file = c.file]() {
+  c.run = [a, p, file = c.file]() {
     grasp_plan_t plan = comm::read_plan_message(*file);
     comm::RunOptions opt;
     if (a->target != "penetration" && a->target != "force") throw InputError("--target", "expected penetration or force, got '" + a->target + "'");
@@ -128,6 +137,21 @@ softgrasp::cli::Command add_run_command(CLI::App& parent) {
     for (int i = 0; i < 3; ++i) {
       if (!std::isfinite(a->position[static_cast<size_t>(i)])) throw InputError("--object-position", "not a finite number");
       opt.object_position_m[i] = a->position[static_cast<size_t>(i)];
+    }
+    if (p->count("--contact-height-m") > 0 && !a->place_for_hand) throw InputError("--contact-height-m", "places the object only with --place-for-hand");
+    if (a->place_for_hand) {
+      if (p->count("--object-position") > 0 || p->count("--object-quat") > 0)
+        throw InputError("--place-for-hand", "computes the object's pose: give it or --object-position/--object-quat, not both");
+      if (plan.num_contacts < 2 || plan.num_contacts > 3)
+        throw InputError("--place-for-hand", "the three-finger hand takes 2 or 3 contacts; the plan " + *file + " has " + std::to_string(plan.num_contacts));
+      const hil::Placement pl = hil::place_plan(plan, a->contact_height_m);
+      plan = hil::plan_in_finger_order(plan, pl);  // the runner sends contact f to finger f
+      opt.object_position_m = pl.p_HO_m;
+      opt.object_rotation = pl.R_HO;
+      char b[256];
+      std::snprintf(b, sizeof b, "placed for the hand: object at %.6g,%.6g,%.6g m, orientation %.6g,%.6g,%.6g,%.6g (W,X,Y,Z)\n", pl.p_HO_m.x(),
+                    pl.p_HO_m.y(), pl.p_HO_m.z(), pl.R_HO.w(), pl.R_HO.x(), pl.R_HO.y(), pl.R_HO.z());
+      cli::print(b);
     }
     opt.hold_s = a->hold_s;
     opt.approach_s = a->approach_s;

@@ -26,6 +26,10 @@
 
 namespace softgrasp::hil {
 
+/// Height of the contacts' centroid above the palm where the three-finger hand's nearly straight
+/// fingers reach an apple-sized object's equator [m]: softgrasp-hil's and softgrasp run's default.
+constexpr double kDefaultContactHeight_m = 0.14;
+
 struct Placement {
   Eigen::Quaterniond R_HO = Eigen::Quaterniond::Identity();  // object orientation in the hand frame
   Eigen::Vector3d p_HO_m = Eigen::Vector3d::Zero();          // object centre in the hand frame [m]

@@ -74,6 +74,19 @@ void Rig::restart_bridge(const std::string& tag) {
                  base + ".out", base + ".err", "softgrasp-bridge");
 }
 
+bool Rig::alive(std::string* who) {
+  for (Process* p : {hub_, plant_, bridge_, logger_})
+    if (p && !p->alive()) {
+      if (who) *who = p->name() + " (exit " + std::to_string(p->status()) + "): " + p->err();
+      return false;
+    }
+  if (target_ && !target_->alive()) {
+    if (who) *who = "the firmware (" + target_->name() + ")";
+    return false;
+  }
+  return true;
+}
+
 void Rig::stop() {
   if (stopped_) return;
   stopped_ = true;

@@ -47,6 +47,9 @@ class Rig {
   void kill_bridge();
   void restart_bridge(const std::string& tag);
 
+  /// True while every process runs; else false and *who names the first one that stopped.
+  bool alive(std::string* who);
+
   FirmwareTarget& target() { return *target_; }
   bool has_target() const { return target_ != nullptr; }
   /// The sim bus's control socket name (sim_hub_control) and the LCM log's path.

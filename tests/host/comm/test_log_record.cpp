@@ -480,6 +480,11 @@ static void bad_command_lines_exit_2_naming_what_is_wrong(void** state) {
   assert_true(err.find("--fingertip-radius-m") != std::string::npos);
   assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--fingertip-radius-m", "plan"}, "e12", &err), 2);  // kPlan has no input
   assert_true(err.find("--fingertip-radius-m") != std::string::npos || err.find("input") != std::string::npos);
+  // --place-for-hand computes the pose softgrasp-hil uses: a pose given too, or a height without it, is refused.
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--place-for-hand", "--object-position", "0,0,0.1"}, "e13", &err), 2);
+  assert_true(err.find("--place-for-hand") != std::string::npos);
+  assert_int_equal(run_cmd({bin, "run", pl, "--lcm-url", "memq://", "--contact-height-m", "0.1"}, "e14", &err), 2);
+  assert_true(err.find("--contact-height-m") != std::string::npos && err.find("--place-for-hand") != std::string::npos);
   assert_int_equal(run_cmd({bin, "run", scratch() + "/plan.json", "--lcm-url", "memq://", "--hand-timeout", "0.3"}, "e8", &err), 1);
   assert_true(err.find("no hand") != std::string::npos);
 }
