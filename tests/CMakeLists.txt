@@ -50,3 +50,11 @@ if(SOFTGRASP_PYTHON_BUILT)
                  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
   add_test(NAME test_python COMMAND ${CMAKE_BINARY_DIR}/tests/test_python)
 endif()
+
+# The documentation check (tests/docs/check_docs.py): every relative link and anchor of README.md
+# and docs/ resolves, no machine-local paths, and every command of their sh blocks runs (or its
+# program's --help lists the options it uses). One script, build/tests/test_docs, that
+# tests/run_suites.sh runs and counts like the others (a CMocka-style summary).
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs.sh.in ${CMAKE_BINARY_DIR}/tests/test_docs @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+add_test(NAME test_docs COMMAND ${CMAKE_BINARY_DIR}/tests/test_docs)
