@@ -19,7 +19,7 @@ Prints a CMocka-style summary that tests/run_suites.sh counts (one test case per
                 or placeholders, blocks marked <!-- check: help -->): the program's --help is run
                 and every --option the line uses must appear in it;
               - make: the target and every VARIABLE= must appear in the Makefile (never run);
-              - wrappers (valgrind, timeout, env, sg-pty-ns --): the program they start is checked;
+              - wrappers (valgrind, timeout, env, ip netns exec NAME, sg-pty-ns --): the program they start is checked;
               - other programs (can-utils' log2asc, cantools, ...): not checked.
             A block's marker is an HTML comment on the line before its fence:
             <!-- check: help -->, <!-- check: run -->, <!-- check: exit=N -->, <!-- check: skip -->.
@@ -466,6 +466,8 @@ class Runner:
                 words = words[1:]
                 while words and words[0].startswith('-'):
                     words = words[1:]
+            if words[:3] == ['ip', 'netns', 'exec'] and len(words) > 4:
+                words = words[4:]                            # ip netns exec NAME PROGRAM ...
             if not words:
                 continue
             if '--' in words and self.program_path(words[0]) and \
