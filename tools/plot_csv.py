@@ -10,7 +10,9 @@ host/softgrasp/io/plot.hpp, and usable by hand:
 
 Each --panel is TITLE|YLABEL|LINES[|POINTS]: LINES and POINTS are comma-separated fnmatch
 patterns of header names, drawn as lines and as markers. The CSV has one header row; cells are
-numbers (empty or non-numeric cells are skipped). Exit 2 with a message naming the file, panel
+numbers (empty or non-numeric cells are skipped). Each --mask PATTERNS=COLUMN:BIT leaves out the
+cells of the columns matching PATTERNS (comma-separated) in the rows where bit BIT of COLUMN is
+0 (a gap in the line): a value marked as not received is not drawn as a value. Exit 2 with a message naming the file, panel
 or column on bad input. The format follows OUT's extension (.png, .svg, .pdf; another
 extension is refused before anything is drawn); the file is written through a temporary file
 and a rename.
@@ -63,6 +65,26 @@ def match(header, patterns, where):
     return names
 
 
+def apply_mask(header, cols, spec, where):
+    lhs, sep, rhs = spec.partition("=")
+    column, sep2, bit = rhs.partition(":")
+    if not sep or not sep2 or not lhs:
+        fail("%s: expected PATTERNS=COLUMN:BIT" % where)
+    try:
+        bit = int(bit)
+    except ValueError:
+        bit = -1
+    if not 0 <= bit <= 31:
+        fail("%s: BIT must be an integer 0..31" % where)
+    if column not in cols:
+        fail("%s: no mask column '%s' (columns: %s)" % (where, column, ", ".join(header)))
+    names = match(header, [p for p in lhs.split(",") if p], where)
+    for r, m in enumerate(cols[column]):
+        if math.isnan(m) or not (int(m) >> bit) & 1:
+            for n in names:
+                cols[n][r] = math.nan
+
+
 def main():
     ap = argparse.ArgumentParser(description="Draw CSV columns as stacked panels into a PNG, SVG or PDF.")
     ap.add_argument("csv")
@@ -71,6 +93,7 @@ def main():
     ap.add_argument("--xlabel", default=None)
     ap.add_argument("--title", default="")
     ap.add_argument("--panel", action="append", default=[], help="TITLE|YLABEL|LINES[|POINTS]")
+    ap.add_argument("--mask", action="append", default=[], help="PATTERNS=COLUMN:BIT: gaps where bit BIT of COLUMN is 0")
     a = ap.parse_args()
     if not a.panel:
         fail("give at least one --panel TITLE|YLABEL|LINES[|POINTS]")
@@ -88,6 +111,8 @@ def main():
     if a.x not in cols:
         fail("'%s' has no column '%s' for the horizontal axis (columns: %s)" % (a.csv, a.x, ", ".join(header)))
     x = cols[a.x]
+    for i, spec in enumerate(a.mask):
+        apply_mask(header, cols, spec, "--mask %d '%s'" % (i + 1, spec))
     panels = []
     for i, spec in enumerate(a.panel):
         parts = spec.split("|")

@@ -190,7 +190,7 @@ LogCsvResult log_to_csv(const std::string& log_path, const std::string& out_dir,
   return res;
 }
 
-std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& out_dir) {
+std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& out_dir, const std::string& format) {
   std::vector<std::string> out;
   const LogCsvChannel* wrench = nullptr;
   const LogCsvChannel* state = nullptr;
@@ -208,7 +208,10 @@ std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& 
     for (int f = 0; f < 3; ++f)
       s.panels.push_back({"finger " + std::to_string(f) + " force, hand frame (x y z)", "force (N)",
                           {"force_N_" + std::to_string(f) + "_*"}, {}});
-    const std::string png = out_dir + "/forces.png";
+    // A finger whose force did not arrive in a cycle is a gap, not a drop to 0 N (issue 18).
+    for (int f = 0; f < 3; ++f)
+      s.masks.push_back({{"normal_force_N_" + std::to_string(f), "force_N_" + std::to_string(f) + "_*"}, "fingers_valid", f});
+    const std::string png = out_dir + "/forces." + format;
     plot_csv(wrench->file, png, s);
     out.push_back(png);
   }
@@ -219,7 +222,8 @@ std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& 
     for (int f = 0; f < 3; ++f)
       s.panels.push_back({"finger " + std::to_string(f) + " joint angles", "angle (rad)", {"q_rad_" + std::to_string(f) + "_*"}, {}});
     s.panels.push_back({"hand mode (0 IDLE 1 APPROACH 2 GRASP 3 HOLD 4 RELEASE)", "mode", {"mode"}, {}});
-    const std::string png = out_dir + "/joints.png";
+    for (int f = 0; f < 3; ++f) s.masks.push_back({{"q_rad_" + std::to_string(f) + "_*"}, "fingers_valid", f});
+    const std::string png = out_dir + "/joints." + format;
     plot_csv(state->file, png, s);
     out.push_back(png);
   }

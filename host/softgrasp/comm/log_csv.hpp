@@ -61,6 +61,6 @@ std::vector<std::pair<std::string, int64_t>> known_types();
 /// fingertip_wrench_t channel) and out_dir/joints.png (joint angles per finger, from the
 /// hand_state_t channel) through io/plot.hpp. Returns the PNG paths written; throws
 /// InputError when the log held neither channel.
-std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& out_dir);
+std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& out_dir, const std::string& format = "png");
 
 }  // namespace softgrasp::comm

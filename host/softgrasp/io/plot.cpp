@@ -69,6 +69,10 @@ void plot_csv(const std::string& csv_path, const std::string& png_path, const Pl
     if (!p.point_columns.empty()) panel += "|" + join(p.point_columns, "plot");
     args.insert(args.end(), {"--panel", panel});
   }
+  for (const PlotMask& m : spec.masks) {
+    if (m.bit < 0 || m.bit > 31) throw InputError("plot", "mask bit " + std::to_string(m.bit) + " of '" + m.mask_column + "' is outside 0..31");
+    args.insert(args.end(), {"--mask", join(m.columns, "plot") + "=" + m.mask_column + ":" + std::to_string(m.bit)});
+  }
 
   // stderr of the script goes to a pipe so its one-line message becomes the exception's.
   int err_pipe[2];

@@ -15,11 +15,21 @@ struct PlotPanel {
   std::vector<std::string> point_columns;   // fnmatch globs, drawn as markers (measured data)
 };
 
+// Cells of the matching columns are left out (a gap in the line, not a value) where bit `bit`
+// of `mask_column` is 0: a message that says a value did not arrive (fingers_valid) must not
+// be drawn as the value 0.
+struct PlotMask {
+  std::vector<std::string> columns;         // fnmatch globs of CSV header names
+  std::string mask_column;
+  int bit = 0;                              // 0..31
+};
+
 struct PlotSpec {
   std::string title;
   std::string x_column = "t_s";
   std::string x_label;                      // default: x_column
   std::vector<PlotPanel> panels;            // stacked top to bottom, sharing the x axis
+  std::vector<PlotMask> masks = {};         // none by default
 };
 
 // Draws the panels of spec from csv_path into png_path (written atomically). Throws InputError

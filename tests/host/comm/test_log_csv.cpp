@@ -304,6 +304,52 @@ static void time_origin_precision_and_index_column(void** state) {
   assert_string_equal(plan.rows[1][1].c_str(), "1");
 }
 
+// Issue 18 item 8: a finger whose force did not arrive (fingers_valid bit clear, the bridge's
+// 0 N placeholder) is a gap in the plot, not a drop to 0 N. Six cycles, finger 1 missing in
+// cycles 2 and 3: its four force lines (normal, x, y, z) are each broken once (an SVG path with
+// two move-tos); every other line of the figure is one stroke.
+static std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+static void a_finger_marked_invalid_is_a_gap_in_the_plot(void** state) {
+  (void)state;
+  const std::string log = scratch() + "/mask.lcmlog";
+  {
+    lcm::LCM out("file://" + log + "?mode=w");
+    for (int i = 0; i < 6; ++i) {
+      fingertip_wrench_t w{};
+      w.utime = 1000 + 10000 * i;
+      const bool f1 = i != 2 && i != 3;
+      w.fingers_valid = static_cast<int8_t>(0x5 | (f1 ? 0x2 : 0));
+      for (int f = 0; f < 3; ++f) {
+        const bool valid = f != 1 || f1;
+        w.normal_force_N[f] = valid ? 5.0 + 0.1 * i : 0.0;
+        for (int j = 0; j < 3; ++j) w.force_N[f][j] = valid ? 1.0 + j + 0.1 * i : 0.0;
+      }
+      out.publish(channels::kWrench, &w);
+    }
+  }
+  const std::string dir = scratch() + "/mask";
+  const comm::LogCsvResult r = comm::log_to_csv(log, dir);
+  const std::vector<std::string> svgs = comm::plot_log_csv(r, dir, "svg");
+  assert_int_equal(svgs.size(), 1);
+  const std::string svg = slurp(svgs[0]);
+  int broken = 0, strokes = 0;
+  for (size_t at = svg.find("<path d=\""); at != std::string::npos; at = svg.find("<path d=\"", at + 1)) {
+    const size_t end = svg.find('"', at + 9);
+    const std::string d = svg.substr(at + 9, end - at - 9);
+    const long moves = std::count(d.begin(), d.end(), 'M');
+    ++strokes;
+    if (moves >= 2) ++broken;
+  }
+  assert_true(strokes > 20);
+  assert_int_equal(broken, 4);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(time_origin_precision_and_index_column),
@@ -311,6 +357,7 @@ int main(void) {
       cmocka_unit_test(bad_events_are_counted_and_the_rest_decoded),
       cmocka_unit_test(every_field_of_the_lcm_files_becomes_a_column),
       cmocka_unit_test(a_file_that_is_not_a_log_is_refused),
+      cmocka_unit_test(a_finger_marked_invalid_is_a_gap_in_the_plot),
   };
   const int failed = cmocka_run_group_tests(tests, nullptr, nullptr);
   if (failed == 0) std::system(("rm -rf '" + scratch() + "'").c_str());  // kept for a look when something failed

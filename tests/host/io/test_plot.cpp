@@ -104,10 +104,40 @@ void test_format_follows_the_extension(void** /*state*/) {
 
 }  // namespace
 
+// A mask naming a column the CSV lacks, or a bit outside 0..31, is refused naming it; nothing is
+// written.
+void test_bad_masks_are_named(void** /*state*/) {
+  const std::string csv = tmp_path("mask.csv"), png = tmp_path("mask.png");
+  write_text(csv, "t_s,force_N,valid\n0,1,1\n1,2,0\n");
+  softgrasp::PlotSpec s;
+  s.panels.push_back({"force", "N", {"force_N"}, {}});
+  s.masks.push_back({{"force_N"}, "fingers_valid", 0});
+  try {
+    softgrasp::plot_csv(csv, png, s);
+    fail_msg("a mask on a missing column was drawn");
+  } catch (const softgrasp::InputError& e) {
+    SG_ASSERT_TRUE_MSG(std::string(e.what()).find("fingers_valid") != std::string::npos, "message: %s", e.what());
+  }
+  s.masks = {{{"force_N"}, "valid", 40}};
+  try {
+    softgrasp::plot_csv(csv, png, s);
+    fail_msg("a mask bit of 40 was drawn");
+  } catch (const softgrasp::InputError& e) {
+    SG_ASSERT_TRUE_MSG(std::string(e.what()).find("40") != std::string::npos, "message: %s", e.what());
+  }
+  assert_int_equal(access(png.c_str(), F_OK), -1);
+  s.masks = {{{"force_N"}, "valid", 0}};
+  softgrasp::plot_csv(csv, png, s);
+  assert_int_equal(access(png.c_str(), F_OK), 0);
+  std::remove(csv.c_str());
+  std::remove(png.c_str());
+}
+
 int main() {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_draws_png_of_the_figure_size),
       cmocka_unit_test(test_unknown_column_is_named),
+      cmocka_unit_test(test_bad_masks_are_named),
       cmocka_unit_test(test_missing_csv_is_named),
       cmocka_unit_test(test_format_follows_the_extension),
   };
