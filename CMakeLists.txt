@@ -26,7 +26,7 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 # Ipopt: pkg-config --libs ipopt names -llapack/-lblas that the -dev package does not bring;
-# link plain -lipopt (reference/test-environment.md).
+# link plain -lipopt (Debian 12, coinor-libipopt-dev 3.11.9).
 find_path(IPOPT_INCLUDE_DIR coin/IpIpoptApplication.hpp REQUIRED)
 find_library(IPOPT_LIBRARY ipopt REQUIRED)
 add_library(ipopt_external INTERFACE)
@@ -80,5 +80,7 @@ install(TARGETS ${SOFTGRASP_PROGRAMS} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR
 install(PROGRAMS tools/plot_csv.py DESTINATION ${CMAKE_INSTALL_DATADIR}/softgrasp/tools)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/softgrasp/examples)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# docs/ beside the README, so that the README's links (docs/...) resolve in the installed copy.
+install(DIRECTORY docs DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES firmware/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME firmware.md)
 install(FILES lcm_types/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME lcm_types.md)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""cli_fuzz: a mutation fuzzer of the softgrasp command line (issue 17), standard library only.
+"""cli_fuzz: a mutation fuzzer of the softgrasp command line, standard library only.
 
 Seeds are the repository's own inputs: the example documents (YAML and JSON), a plan written by
 `softgrasp plan --out`, the fit CSVs, the example meshes, and an LCM log made by

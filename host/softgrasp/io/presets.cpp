@@ -16,7 +16,7 @@ std::vector<ObjectPreset> make_object_presets() {
     p.damage.max_pressure_Pa = 0.29e6;
     p.damage.max_normal_force_N = 24.3;
     p.sources = {
-        {"semi_axes_m", "0.040 0.040 0.038", "Fuji ~80 mm, reference/produce.md"},
+        {"semi_axes_m", "0.040 0.040 0.038", "Fuji ~80 mm; the apple row of docs/sources.md"},
         {"mass_kg", "0.230", "200-270 g range (Fuji); Agriculture 16:178 (2026)"},
         {"material.E_Pa", "2.0e6", "0.8-3.05 MPa, Selcuk J. Agric. Food Sci. 2(3) 1992 (Golden Delicious, Starking, Amasya)"},
         {"material.nu", "0.385", "0.38-0.39, Selcuk J. Agric. Food Sci. 2(3) 1992"},
@@ -38,11 +38,11 @@ std::vector<ObjectPreset> make_object_presets() {
     p.sources = {
         {"semi_axes_m", "0.040 0.040 0.045", "76-89 mm broad, up to 102 mm long, Purdue NewCrop"},
         {"exponents", "0.8 0.6", "superellipsoid fits with exponents 0.3-0.9, Marangoz et al. CASE 2022; Lehnert et al. ICRA 2016"},
-        {"mass_kg", "0.180", "120-250 g, reference/produce.md"},
+        {"mass_kg", "0.180", "120-250 g; the blocky sweet pepper row of docs/sources.md"},
         {"material.E_Pa", "11.5e6", "no published E for blocky types; Capsicum annuum type, Front. Plant Sci. 16:1542262 (2025)"},
         {"material.nu", "0.295", "jbengksam (AR Legend red pepper)"},
-        {"mu", "0.36", "against plastic, reference/produce.md"},
-        {"damage.max_pressure_Pa", "0.25e6", "radial compressive strength (line pepper), reference/produce.md"},
+        {"mu", "0.36", "against plastic; the blocky sweet pepper row of docs/sources.md"},
+        {"damage.max_pressure_Pa", "0.25e6", "radial compressive strength (line pepper); the blocky sweet pepper row of docs/sources.md"},
     };
     v.push_back(p);
   }
@@ -52,15 +52,15 @@ std::vector<ObjectPreset> make_object_presets() {
     p.description = "Tomato, round (~80 mm), slightly oblate";
     p.shape = make_superquadric({0.040, 0.040, 0.033}, 1.0, 1.0);
     p.material = make_elastic(0.4e6, 0.3);
-    // No mass in reference/produce.md: water density times the ellipsoid's volume
+    // No published mass was found: water density times the ellipsoid's volume
     // (4/3 pi 40*40*33 mm^3 = 221 cm^3), tomato being ~0.95-1.0 g/cm^3 (not sourced here).
     p.mass_kg = 0.221;
     p.mu = 0.18;
     p.damage.max_pressure_Pa = 100e3;
     p.damage.max_normal_force_N = 9.2;
     p.sources = {
-        {"semi_axes_m", "0.040 0.040 0.033", "65-95 mm, reference/produce.md"},
-        {"mass_kg", "0.221", "volume x 1000 kg/m^3 (assumed; no published mass in reference/produce.md)"},
+        {"semi_axes_m", "0.040 0.040 0.033", "65-95 mm; the tomato row of docs/sources.md"},
+        {"mass_kg", "0.221", "volume x 1000 kg/m^3 (assumed: no published mass found)"},
         {"material.E_Pa", "0.4e6", "Mu et al. IROS 2019 via DiSECt"},
         {"material.nu", "0.3", "Mu et al. IROS 2019 via DiSECt"},
         {"mu", "0.18", "Mu et al. IROS 2019 via DiSECt"},
@@ -95,12 +95,12 @@ std::vector<FingertipPreset> make_fingertip_presets() {
   v.push_back({"dragon_skin_30", "Hemispherical silicone tip, Smooth-On Dragon Skin 30, 12.5 mm radius",
                Fingertip{0.0125, make_elastic(0.9e6, 0.49)},
                {{"radius_m", "0.0125", "half-sphere on a Nano25 F/T sensor (25 mm), proposal 3.5.2"},
-                {"material.E_Pa", "0.9e6", "Yeoh fit initial modulus, Smooth-On datasheet (reference/produce.md)"},
+                {"material.E_Pa", "0.9e6", "Yeoh fit initial modulus of the Smooth-On datasheet's curve"},
                 {"material.nu", "0.49", "silicone 0.45-0.49 (assumed)"}}});
   v.push_back({"ecoflex_00_30", "Hemispherical silicone tip, Smooth-On Ecoflex 00-30, 12.5 mm radius",
                Fingertip{0.0125, make_elastic(50e3, 0.49)},
                {{"radius_m", "0.0125", "half-sphere on a Nano25 F/T sensor (25 mm), proposal 3.5.2"},
-                {"material.E_Pa", "50e3", "Yeoh fit initial modulus, Smooth-On datasheet (reference/produce.md)"},
+                {"material.E_Pa", "50e3", "Yeoh fit initial modulus of the Smooth-On datasheet's curve"},
                 {"material.nu", "0.49", "silicone 0.45-0.49 (assumed)"}}});
   v.push_back({"rigid", "Rigid hemispherical tip (3D-printed hard resin), 12.5 mm radius",
                Fingertip{0.0125, rigid_material()},

@@ -1,5 +1,5 @@
 #pragma once
-// Built-in objects and fingertips, each number with its source (reference/produce.md).
+// Built-in objects and fingertips, each number with its source (docs/sources.md lists the published figures they come from).
 // Organic matter varies with cultivar, ripeness and temperature: a preset states one value
 // and the published range it was picked from, so users know what to measure (`softgrasp fit`).
 

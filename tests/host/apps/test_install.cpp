@@ -21,6 +21,9 @@ static void install_into_a_prefix_runs_from_it(void** /*state*/) {
   for (const char* f : {"/examples/apple_plan.yaml", "/examples/objects/pepper_lobed.ply", "/examples/fit/apple_plate.csv", "/tools/plot_csv.py"})
     SG_ASSERT_TRUE_MSG(access((share + f).c_str(), R_OK) == 0, "%s%s not installed", share.c_str(), f);
   assert_int_equal(access((prefix + "/share/doc/softgrasp/README.md").c_str(), R_OK), 0);
+  // The README's links point into docs/: the installed copy has it beside the README.
+  for (const char* f : {"/docs/README.md", "/docs/hil.md", "/docs/sources.md"})
+    SG_ASSERT_TRUE_MSG(access((prefix + "/share/doc/softgrasp" + f).c_str(), R_OK) == 0, "share/doc/softgrasp%s not installed", f);
   // Run from elsewhere, the source tree's tools hidden (SOFTGRASP_TOOLS_DIR pointing nowhere would
   // override; unset, the installed copy must be found before the build's compiled-in path, which
   // a real install may not have).

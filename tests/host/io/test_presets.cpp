@@ -1,5 +1,5 @@
 // Tests for io/presets: every preset is present, sourced, and inside the published ranges of
-// reference/produce.md.
+// docs/sources.md.
 #include "sg_test.hpp"
 
 #include <string>
