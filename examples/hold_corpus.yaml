@@ -27,7 +27,7 @@ plans:
   - name: tomato_soft_k3
     plan: {object: {preset: tomato}, k: 3, model: soft, constraints: {min_distance_m: 0.025}, starts: 3}
   # A lemon-like superquadric: prolate, pinched towards the tips (e1 > 1). Values assumed (no
-  # lemon in reference/produce.md): 56 x 56 x 76 mm, 120 g, peel E 3 MPa, nu 0.35, mu 0.4,
+  # lemon in the presets' published sources): 56 x 56 x 76 mm, 120 g, peel E 3 MPa, nu 0.35, mu 0.4,
   # damage 0.3 MPa.
   - name: lemon_soft_k3
     plan:

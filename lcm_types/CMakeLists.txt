@@ -3,7 +3,7 @@
 # name (grasp_plan_t.lcm holds softgrasp.grasp_plan_t), so the outputs are known here.
 #   softgrasp_lcm_c    static library of the C types: #include "softgrasp_lcm/softgrasp_<name>.h"
 #   softgrasp_lcm_cpp  interface target of the C++ types: #include "softgrasp/<name>.hpp"
-# Both carry the LCM library (plain -llcm: no pkg-config, no glib; reference/test-environment.md).
+# Both carry the LCM library (plain -llcm: pkg-config's lcm needs libglib2.0-dev, -llcm does not).
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_path(LCM_INCLUDE_DIR lcm/lcm.h REQUIRED)
 find_library(LCM_LIBRARY lcm REQUIRED)

@@ -2,7 +2,7 @@
 # lcm-spy with softgrasp's message types: builds a jar of the Java classes of lcm_types/*.lcm
 # (lcm-gen -j, javac, jar) and starts LCM's spy with it on the class path. Launches
 # lcm.spy.Spy with java directly: Debian's lcm-spy script passes a JVM flag that OpenJDK 17
-# rejects (reference/test-environment.md).
+# rejects (Debian 12's liblcm-bin 1.3.1).
 #   tools/lcm-spy.sh [--lcm-url URL] [--build-only] [--print-classpath] [SPY ARGS...]
 #   default URL udpm://239.255.76.67:7667?ttl=0; the jar goes to $SOFTGRASP_BUILD (default build)/lcm-spy/
 #   --print-classpath builds the jar and prints the class path the spy runs with, nothing else.

@@ -2,8 +2,9 @@
 """make_fit_examples.py: write the synthetic measurement files of examples/fit/.
 
 Each file is what experimental system 1 of the proposal (section 3.5.2) would record on an
-apple (E = 3.0 MPa, nu = 0.35: reference/produce.md gives 0.8-3.05 MPa; contact radius 40 mm),
-computed here from the closed-form laws of reference/contact-mechanics.md, independently of the
+apple (E = 3.0 MPa, nu = 0.35: published 0.8-3.05 MPa, Selcuk J. Agric. Food Sci. 2(3), 1992;
+contact radius 40 mm), computed here from the closed-form laws below (Hertz, Cattaneo-Mindlin:
+Johnson, Contact Mechanics, 1985), independently of the
 C++ code that fits them, plus Gaussian noise from a fixed seed (so the files are reproducible):
 
   apple_plate.csv       rigid plate, onset at 0.8 mm, Hertz P = (4/3) E* sqrt(R) d^(3/2), 0.05 N noise

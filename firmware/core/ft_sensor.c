@@ -118,7 +118,7 @@ bool sg_ft_poll(sg_ft_t *ft, const sg_ft_cfg_t *cfg, uint32_t now_ms, sg_can_fra
 static void on_sample(sg_ft_t *ft, const sg_ft_cfg_t *cfg, uint32_t now_ms) {
   ft->pending = false;
   ft->last_heard_ms = now_ms;
-  if (ft->status & SG_FT_STATUS_CAN_ERROR) { /* protocols.md: reset the sensor on bit 14 */
+  if (ft->status & SG_FT_STATUS_CAN_ERROR) { /* bit 14, CAN bus error: reset (0xC) */
     ft->faults |= SG_FAULT_FT_CAN_RESET;
     enter(ft, SG_FT_RESET, now_ms);
     return;

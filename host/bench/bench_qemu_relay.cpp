@@ -11,8 +11,8 @@
 //      direct one;
 //   2. the rate serial0 sustains: 3000 SP_POINT frames offered at once (queue large enough),
 //      for in-flight bounds of 8 (the default), 16 and 32 lines; no age bound; frames/s, KiB/s and the ratio to the direct rate.
-// The emulator's wall clock is approximate and these machines are shared (reference/
-// qemu-notes.md): read medians and ratios. Prints "skipped" and exits 0 without qemu or image.
+// The emulator's wall clock is approximate (+-3-30 %) and these machines are shared:
+// read medians and ratios. Prints "skipped" and exits 0 without qemu or image.
 #include <fcntl.h>
 #include <linux/sockios.h>
 #include <poll.h>

@@ -1,5 +1,5 @@
 /* fw_sim.h - simulated devices for the firmware suites: an F/T sensor that answers the
- * NETCANOEM-style requests (reference/protocols.md) and AX-12A servos that answer Dynamixel 1.0
+ * ATI NETCANOEM-style requests (ft_sensor.h) and AX-12A servos that answer Dynamixel 1.0
  * instruction packets. Written from the protocol text, independently of the drivers. */
 #ifndef SG_FW_SIM_H
 #define SG_FW_SIM_H

@@ -1,6 +1,6 @@
 /* QEMU boot test: the ARM build of the firmware (build/firmware/softgrasp-qemu.elf) boots in
  * qemu-system-arm -M netduinoplus2; this test plays the rest of the hand over Unix-socket
- * chardevs (reference/qemu-notes.md): the CAN bus as SLCAN lines on serial0 (the three F/T
+ * chardevs (docs/qemu.md): the CAN bus as SLCAN lines on serial0 (the three F/T
  * sensors, simulated by fw_sim.h, and the host), the three servo buses on serial1..3 (AX-12A
  * servos, simulated). It checks, from the firmware's frames only: the boot STATUS, sensor and
  * servo start-up to ready, host-requested APPROACH and GRASP with telemetry, and the stale-host

@@ -1,5 +1,5 @@
 /* port_qemu.c - the port contract (port.h) on QEMU's netduinoplus2 (an emulated STM32F405;
- * reference/qemu-notes.md). No clock set-up (the RCC model reads as zero: waiting for its
+ * docs/qemu.md). No clock set-up (the RCC model reads as zero: waiting for its
  * ready flags would spin forever), SysTick at 1 kHz from the 168 MHz core clock, no CAN
  * controller in QEMU: CAN frames travel as SLCAN lines (slcan.h) on USART1 (serial0), the
  * finger servo buses on USART2, USART3, UART4 (serial1..3). Reception by RXNE interrupt; the
@@ -50,7 +50,7 @@ static void uart_write(uint32_t base, const uint8_t *b, size_t n) {
 
 /* RX: reading DR clears RXNE, and QEMU may hand over the next byte during that read: loop
    while RXNE, and never clear RXNE by writing SR after the read (that would drop the byte
-   just delivered - the race of qemu-notes.md). */
+   just delivered - a race the emulator exposed). */
 static void uart_rx_irq(uint32_t base, sg_byte_fifo_t *fifo) {
   for (unsigned guard = 0; guard < SG_BYTE_FIFO_CAP && (USART_SR(base) & USART_SR_RXNE); ++guard)
     (void)sg_byte_fifo_push(fifo, (uint8_t)USART_DR(base));
@@ -101,7 +101,7 @@ int main(void) {
   cfg.servo_period_ticks = 10;     /* 100 Hz per finger bus */
   cfg.tlm_period_ms = 100;
   cfg.status_period_ms = 100;
-  cfg.overrun_ms = 50;             /* emulator wall-clock jitter (qemu-notes.md: +-3-30 %) */
+  cfg.overrun_ms = 50;             /* emulator wall-clock jitter (+-3-30 % in QEMU 7.2) */
   /* The host refreshes COMMAND every 40 ms on this link (hil/qemu_target.hpp), not 10 ms: the
    * stale bounds keep the POSIX build's ratio to the period (HOLD after ~7 periods, RELEASE
    * after 5x that) rather than its 100 ms, which would be 2.5 periods here. */

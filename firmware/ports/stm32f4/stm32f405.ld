@@ -1,7 +1,7 @@
 /* stm32f405.ld - STM32F405RG: 1 MiB flash at 0x08000000, 128 KiB SRAM at 0x20000000 (the 64 KiB
  * CCM RAM is unused). The build enforces this firmware's own budget (64 KiB flash, 32 KiB static
  * RAM including the stack) in firmware.mk. .bss and the stack are NOLOAD sections of their own:
- * QEMU otherwise tries to zero .bss at its flash load address (reference/qemu-notes.md). */
+ * QEMU otherwise tries to zero .bss at its flash load address and silently fails. */
 MEMORY
 {
   FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K

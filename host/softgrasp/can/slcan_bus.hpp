@@ -4,7 +4,7 @@
 // and needs a CR for S and O (BEL = refused). Frames travel as "tIIILDD..\r" lines
 // (firmware/core/slcan.c, the one SLCAN codec of the project); the adapter's acks (CR, z, Z)
 // are consumed, BEL counted as an adapter error, extended (T) and remote (r/R) frames counted
-// as unsupported, anything else as malformed (reference/protocols.md, "SLCAN").
+// as unsupported, anything else as malformed (Lawicel's ASCII protocol; docs/can.md).
 #pragma once
 
 #include <memory>

@@ -31,7 +31,7 @@ std::string ms(int64_t us) {
 }
 
 // Host-to-hand IDs another host may put on the bus, and the F/T sensors' IDs
-// (reference/protocols.md: (base << 4) | opcode, bases 1..3): valid traffic, not ours to handle.
+// (ft_sensor.h: (base << 4) | opcode, bases 1..3): valid traffic, not ours to handle.
 bool is_foreign_valid(uint16_t id) {
   if (id >= 0x010 && id <= 0x03F) return true;
   if (id == SG_ID_COMMAND || id == SG_ID_HOST_HB || id == SG_ID_TLM_CFG) return true;

@@ -1,6 +1,6 @@
 #pragma once
 // Hertz normal contact of two convex elastic bodies, the elliptical (general) case.
-// (Johnson, Contact Mechanics, 1985, section 4.2; reference/contact-mechanics.md; proposal A.5.)
+// (Johnson, Contact Mechanics, 1985, section 4.2; proposal A.5.)
 //
 // Gap between the undeformed surfaces near the contact: h = A x^2 + B y^2 (0 < A <= B) with
 //   A + B   = (1/2) (k1' + k1'' + k2' + k2'')                         (k = 1/R, convex > 0)

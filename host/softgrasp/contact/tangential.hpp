@@ -1,5 +1,5 @@
 #pragma once
-// Tangential and torsional laws of a Hertzian contact (reference/contact-mechanics.md).
+// Tangential and torsional laws of a Hertzian contact (Johnson, Contact Mechanics, 1985, ch. 7).
 //
 // Mindlin (1949), no slip, incremental stiffness:        k_t = 8 G* a          (circular)
 //   for an ellipse we use the equivalent radius a_e = sqrt(a b) (Johnson 7.2; exact for a circle).

@@ -8,7 +8,7 @@
 // and, for the elliptical contact of a plate on a fruit of principal radii R1 != R2, kappa from
 // the exact elliptical solution (hertz_at_force at E* = 1: P is proportional to E* at fixed delta).
 //   1/E* = (1 - nu^2)/E + (1 - nu_i^2)/E_i          (object, indenter; Johnson eq. 4.22)
-//   1/G* = (2 - nu)/G + (2 - nu_i)/G_i              (Mindlin; reference/contact-mechanics.md)
+//   1/G* = (2 - nu)/G + (2 - nu_i)/G_i              (Mindlin 1949)
 
 #include <limits>
 

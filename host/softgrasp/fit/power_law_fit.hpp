@@ -1,6 +1,6 @@
 #pragma once
 // Soft-fingertip calibration (`softgrasp fit fingertip`): the Xydas-Kao power law of the contact
-// radius, a = c N^gamma (reference/contact-mechanics.md: gamma in [0, 1/3], 1/3 = Hertz), by
+// radius, a = c N^gamma (Xydas & Kao 1999: gamma in [0, 1/3], 1/3 = Hertz), by
 // least squares on ln a = ln c + gamma ln N with intervals (least_squares.hpp); c's interval is
 // exp of ln c's.
 //
@@ -19,7 +19,7 @@ namespace softgrasp {
 
 struct PowerLawFitOptions {
   std::optional<double> fingertip_radius_m;
-  double nu = 0.49;                   ///< silicone (reference/produce.md: 0.45-0.49)
+  double nu = 0.49;                   ///< silicone (assumed 0.45-0.49)
   double confidence = 0.95;
 };
 

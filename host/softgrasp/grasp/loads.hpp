@@ -12,9 +12,9 @@
 //   pull:          a force of given magnitude along a unit direction at a point (a detachment
 //                  pull at the stem).
 //   explicit:      a given wrench.
-// Because the optimal linf value is convex and positively homogeneous in w
-// (reference/contact-mechanics.md), its worst case over a ball of loads lies on the sphere:
-// sampling the sphere's directions near-uniformly is how the families are discretised.
+// Because the optimal linf value is convex and positively homogeneous in w (a least max-norm
+// over the f in the friction cones with G f = w), its worst case over a ball of loads lies on
+// the sphere: sampling the sphere's directions near-uniformly is how the families are discretised.
 
 #include <Eigen/Core>
 #include <string>

@@ -1,7 +1,7 @@
 // One CAN node whose controller sits at the far end of a byte stream carrying SLCAN lines
 // (firmware/core/slcan.c): the QEMU build of the hand, whose CAN frames travel over USART1
 // (serial0, firmware/ports/qemu/port_qemu.c) because no Cortex-M machine of QEMU has a CAN
-// controller (reference/qemu-notes.md). The relay joins that stream to a host CanBus (the sim
+// controller (docs/qemu.md). The relay joins that stream to a host CanBus (the sim
 // hub) as a single node:
 //   guest -> bus  every complete line is decoded by the firmware's own parser and sent at once;
 //                 a frame the bus cannot take yet (the hub's socket queue full) is retried in

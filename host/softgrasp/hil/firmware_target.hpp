@@ -30,7 +30,7 @@ class FirmwareTarget {
   virtual void stop() = 0;
   /// "posix" or "qemu".
   virtual std::string name() const = 0;
-  /// Timing assertions apply (false under QEMU: its wall clock is emulated, qemu-notes.md).
+  /// Timing assertions apply (false under QEMU: its wall clock is emulated, 3-30 % off).
   virtual bool timing_is_real() const = 0;
   /// How often the host should send COMMAND with the setpoints [s]: the hand's nominal 10 ms, or
   /// longer when the link carries fewer frames (QEMU's USART-carried CAN, ~1000 frames/s at

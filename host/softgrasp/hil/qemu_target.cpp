@@ -75,7 +75,7 @@ std::vector<std::string> QemuTarget::qemu_command(const std::string& qemu, const
                                                   const std::vector<std::string>& sockets) {
   std::vector<std::string> args{qemu, "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-kernel", elf};
   // The emulated MCU keeps time by the wall clock: a starved emulator loses SysTick ticks and
-  // USART throughput (qemu-notes.md). On a shared machine it runs at nice -5 when permitted
+  // USART throughput (docs/qemu.md). On a shared machine it runs at nice -5 when permitted
   // (root; otherwise nice(1) warns on stderr and runs it unchanged), every thread of it.
   if (::access("/usr/bin/nice", X_OK) == 0) args.insert(args.begin(), {"/usr/bin/nice", "-n", std::to_string(kQemuNice)});
   for (size_t i = 0; i < sockets.size(); ++i)

@@ -1,5 +1,5 @@
 // The ARM image of the firmware (build/firmware/softgrasp-qemu.elf, firmware/firmware.mk) in
-// qemu-system-arm -M netduinoplus2 (an emulated STM32F405, reference/qemu-notes.md) as the HIL
+// qemu-system-arm -M netduinoplus2 (an emulated STM32F405, docs/qemu.md) as the HIL
 // target (firmware_target.hpp):
 //   qemu-system-arm -M netduinoplus2 -display none -monitor none -kernel ELF
 //     -chardev socket,id=sN,path=CAN_DIR/qemu-sN.sock,server=on,wait=on -serial chardev:sN  (N = 0..3)
@@ -7,7 +7,7 @@
 // (USART2, USART3, UART4) are the three fingers' Dynamixel buses. All four are Unix-socket
 // chardevs that QEMU waits on (server=on,wait=on), so nothing the firmware sends at boot is lost
 // and no byte sits in QEMU's one-second pty reconnect poll (both happen with `-serial pty`,
-// qemu-notes.md). One relay thread, started by start() and joined by stop(), then moves:
+// seen with QEMU 7.2). One relay thread, started by start() and joined by stop(), then moves:
 //   serial0 <-> the sim CAN hub as one node (can_serial_relay.hpp: the hand's acceptance
 //                filters, a bounded queue, at most a few lines in flight on the slow USART);
 //   serialN <-> a pseudo-terminal pair per finger (posix_openpt): the plant opens the slave

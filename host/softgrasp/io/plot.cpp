@@ -17,7 +17,7 @@ namespace softgrasp {
 namespace {
 
 // Debian's interpreter: python3-matplotlib serves /usr/bin/python3 only (a pyenv python3 on
-// PATH does not see it; shared/reference/test-environment.md).
+// PATH, as on the CI machines, does not see Debian's python3-* packages).
 constexpr const char* kPython = "/usr/bin/python3";
 
 // The plot script: $SOFTGRASP_TOOLS_DIR, else an installed tree's (PREFIX/bin/../share/softgrasp/

@@ -1,6 +1,6 @@
 # softgrasp_plant: the hand's hardware in the loop. The simulated devices (ax12_servo,
 # dynamixel_bus_device, ft_sensor_device: the device side of Dynamixel Protocol 1.0 and of the
-# NETCANOEM-style F/T protocol, reference/protocols.md) and the coupling to the simulator.
+# ATI NETCANOEM-style F/T protocol, docs/plant.md) and the coupling to the simulator.
 # Every *.cpp of this folder is in the library (glob), so several authors add files without
 # editing each other's lines; the softgrasp-plant executable and its LCM link lines follow below.
 file(GLOB SOFTGRASP_PLANT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

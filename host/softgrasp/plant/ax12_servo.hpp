@@ -1,7 +1,7 @@
 #pragma once
 // One Dynamixel AX-12A as the DEVICE sees it: the 50-byte control table with the factory
-// defaults, the register semantics of Protocol 1.0 (reference/protocols.md, "Dynamixel Protocol
-// 1.0"; ROBOTIS AX-12A e-manual, control table), and the servo's position loop as a torque for
+// defaults, the register semantics of ROBOTIS Dynamixel Protocol 1.0
+// (AX-12A e-manual, control table), and the servo's position loop as a torque for
 // the plant's joint. An implementation independent of the firmware's driver (it shares only the
 // constants of softgrasp_fw/dynamixel.h and softgrasp_fw/servo_map.h).
 //
@@ -81,7 +81,7 @@ inline constexpr double kAxStallTorque12V_Nm = 1.5;    // e-manual: 1.5 N m at 1
 inline constexpr double kAxNoLoadSpeed12V_rpm = 59.0;  // e-manual: 59 rev/min at 12 V
 inline constexpr double kAxGearRatio = 254.0;          // e-manual: 254 : 1
 inline constexpr double kAxSpeedRpmPerUnit = 0.111;    // e-manual: moving/present speed unit
-inline constexpr double kAxReturnDelayUsPerUnit = 2.0; // protocols.md: 2 us per unit (addr 5)
+inline constexpr double kAxReturnDelayUsPerUnit = 2.0; // e-manual: 2 us per unit (addr 5)
 
 /// Physical parameters of one servo (defaults: AX-12A at 12 V).
 struct Ax12Params {

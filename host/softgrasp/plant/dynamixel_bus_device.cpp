@@ -9,7 +9,7 @@ namespace softgrasp::plant {
 
 namespace {
 constexpr uint8_t kMaxId = 253;        // e-manual: IDs 0..253 (254 = broadcast)
-constexpr uint8_t kMinLen = 2;         // LEN = params + 2 (protocols.md)
+constexpr uint8_t kMinLen = 2;         // LEN = params + 2 (Protocol 1.0)
 constexpr uint8_t kReturnPingOnly = 0; // status return level values (e-manual, addr 16)
 constexpr uint8_t kReturnRead = 1;
 

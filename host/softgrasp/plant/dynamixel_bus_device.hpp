@@ -1,6 +1,6 @@
 #pragma once
 // One half-duplex Dynamixel Protocol 1.0 bus with the servos on it, as the DEVICES see it
-// (reference/protocols.md, "Dynamixel Protocol 1.0"): the plant feeds it the bytes the master
+// (ROBOTIS Dynamixel Protocol 1.0): the plant feeds it the bytes the master
 // (the firmware) wrote, in any fragmentation; it parses instruction packets
 //   FF FF ID LEN INSTR PARAM... CHK,  LEN = params + 2,  CHK = ~(ID + LEN + INSTR + sum) & 0xFF
 // and answers with status packets  FF FF ID LEN ERR PARAM... CHK,  each stamped with the time it

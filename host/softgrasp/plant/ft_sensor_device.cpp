@@ -14,7 +14,7 @@ namespace {
 
 constexpr uint8_t kMaxBaseId = 0x7F;        // 11-bit ID = base << 4 | op
 constexpr uint8_t kAxes = 6;
-constexpr uint8_t kCalibrations = 16;       // protocols.md: select calibration 0-15
+constexpr uint8_t kCalibrations = 16;       // NETCANOEM: select calibration 0-15
 constexpr uint8_t kDiagChannels = 8;
 constexpr uint16_t kDiagMidScale = 0x8000;  // a healthy mid-scale ADC reading (16-bit)
 constexpr uint8_t kDlcData = 8, kDlcDataB = 6, kDlcRow = 8, kDlcSerial = 8, kDlcCounts = 8;
@@ -210,7 +210,7 @@ int FtSensorDevice::on_frame(const sg_can_frame_t& f, std::vector<sg_can_frame_t
       base_ = d[0];
       break;
     case SG_FT_OP_SET_BAUD:
-      // protocols.md: divisor 0 = 2 M, 1 = 1 M, 3 = 500 k, 7 = 250 k
+      // NETCANOEM: divisor 0 = 2 M, 1 = 1 M, 3 = 500 k, 7 = 250 k
       if (f.dlc != 1 || (d[0] != 0 && d[0] != 1 && d[0] != 3 && d[0] != 7)) return ignore();
       baud_div_ = d[0];
       break;

@@ -1,6 +1,6 @@
 #pragma once
 // One 6-axis force/torque sensor as the DEVICE on CAN, ATI NETCANOEM style
-// (reference/protocols.md, "6-axis force/torque sensor on CAN"; opcodes SG_FT_OP_* from the
+// (ATI's NETCANOEM CAN interface; opcodes SG_FT_OP_* from the
 // firmware's softgrasp_fw/ft_sensor.h, the one list of them). 11-bit ID = (base << 4) | opcode,
 // payloads big-endian. Requests and answers (request DLC -> answer frames):
 //   0x0 DATA        DLC 0 -> ID|0 DLC 8: status u16, SG0, SG2, SG4;  ID|1 DLC 6: SG1, SG3, SG5
@@ -24,7 +24,7 @@
 //   SG = sat_int16( round( M^-1 [F cpf; T cpt] ) + bias + round(N(0, noise^2)) )
 // so that the consumer's  w = M SG / (cpf | cpt)  returns w_S + M (bias + noise + rounding)/cpu.
 // M is reported as float32 and the device inverts exactly the float32 values it reports.
-// Saturation at the int16 range: protocols.md names no "gauge saturated" status bit (bits 1-7
+// Saturation at the int16 range: the protocol defines no "gauge saturated" status bit (bits 1-7
 // are ADC/DAC, ground, supply, calibration, EEPROM faults), so by default the counts clip
 // silently; FtSensorParams::saturation_status makes the device OR a chosen word into the status
 // of a saturated sample (e.g. bit 1 | bit 15, "ADC check out of range", which the firmware

@@ -187,7 +187,7 @@ PlantData make_plant_data(const PlantModel& m) {
   std::vector<std::vector<Ax12Servo*>> servos(kFingers);
   std::vector<std::vector<ServoJointMap>> maps(kFingers);
   for (int f = 0; f < kFingers; ++f) {
-    d.bus[f] = std::make_unique<DynamixelBusDevice>(1e6);  // AX-12A factory 1 Mbps (protocols.md)
+    d.bus[f] = std::make_unique<DynamixelBusDevice>(1e6);  // AX-12A factory 1 Mbps (e-manual)
     for (int j = 0; j < kJoints; ++j) {
       servos[f].push_back(&d.bus[f]->add_servo(m.servo_id[f][j], m.servo));
       maps[f].push_back(m.joint_map[f][j]);

@@ -2,7 +2,7 @@
 // open a UART: the STM32 ROM bootloader (softgrasp-flash, 8E1), SLCAN USB-CAN adapters
 // (8N1) and, in the hardware-in-the-loop plant, the servo buses. One small interface so the
 // protocol code above it is tested against the real library over a pseudo-terminal
-// (tests/support/serial_pty, see shared/reference/test-environment.md).
+// (tests/support/serial_pty, see its README.md).
 #pragma once
 
 #include <cstddef>

@@ -19,7 +19,7 @@
 // Tangential force (A.3, A.6-A.7): u is the elastic tangential displacement of the tip
 // relative to the object surface (the tangential rows of A.3's integral, kept in the object frame
 // so it turns with the object), the "stick state" of the contact. Elastic law A.7 (Walton's
-// secant for a proportional path; reference/contact-mechanics.md):
+// secant for a proportional path, Walton 1978):
 //   f_t = -k_t (u + beta du/dt),   k_t = (16/3) G* sqrt(R_e delta_n)   (force on the tip)
 //
 // Torsion about the normal (A.8, A.18): the proposal's rotational viscosity

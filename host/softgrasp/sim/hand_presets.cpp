@@ -107,7 +107,7 @@ HandModel proposal_llr_2f() {
 /// 52.5 mm from the apple's centre). Home leans flex1 out by 0.3 rad (tips at 77 mm radius), so
 /// a grasp starts clear of the apple.
 /// The firmware limits lie inside the AX-12A's 300 deg span (+-150 deg = +-2.618 rad, goal
-/// position 0-1023 at 0.29 deg/unit, reference/protocols.md) and are the ones its servo mapping
+/// position 0-1023 at 0.29 deg/unit, AX-12A e-manual) and are the ones its servo mapping
 /// clamps to (servo_map.c sg_servo_from_torque).
 /// Sized for an apple of about 40 mm radius held above the palm (test_hand_presets checks the reach).
 /// Not in the firmware nor the proposal, chosen (plausible values):

@@ -41,7 +41,7 @@ static void urls_split_into_their_parts(void** /*state*/) {
 }
 
 static void slcan_bitrates_map_to_s_codes(void** /*state*/) {
-  // reference/protocols.md: S0..S8 = 10k, 20k, 50k, 100k, 125k, 250k, 500k, 800k, 1M
+  // Lawicel SLCAN: S0..S8 = 10k, 20k, 50k, 100k, 125k, 250k, 500k, 800k, 1M
   const long rates[] = {10000, 20000, 50000, 100000, 125000, 250000, 500000, 800000, 1000000};
   for (int i = 0; i < 9; ++i) assert_int_equal(slcan_bitrate_code(rates[i]), i);
   assert_int_equal(slcan_bitrate_code(83333), -1);

@@ -1,9 +1,9 @@
 // Tests for can/slcan_bus: the real libserialport (through softgrasp_serial) on a
 // pseudo-terminal, with a simulated SLCAN adapter on the pty's master side that behaves like a
-// Lawicel/CANable adapter (reference/protocols.md, "SLCAN"): CR for an accepted command, BEL
+// Lawicel/CANable adapter (Lawicel ASCII protocol, docs/can.md): CR for an accepted command, BEL
 // for a refused one (S while open, O before S, C while closed, t while closed), "z\r" after a
 // transmitted frame, received frames as "tIIILDD..\r" lines. The suite re-executes itself under
-// tests/support's sg-pty-ns (libserialport refuses ptys otherwise: reference/test-environment.md).
+// tests/support's sg-pty-ns (libserialport refuses ptys otherwise: see serial_pty/README.md).
 #include "sg_test.hpp"
 
 #include <fcntl.h>

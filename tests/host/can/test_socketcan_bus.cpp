@@ -1,5 +1,5 @@
-// Tests for can/socketcan_bus: where the kernel has no SocketCAN (these CI machines:
-// reference/test-environment.md) opening is an InputError that says so and points at slcan:
+// Tests for can/socketcan_bus: where the kernel has no SocketCAN (these CI machines: no AF_CAN,
+// no vcan module) opening is an InputError that says so and points at slcan:
 // and sim:, and the live test is skipped with the reason printed. Where AF_CAN and a vcan0
 // interface exist (`ip link add vcan0 type vcan; ip link set vcan0 up`), two sockets on vcan0
 // exchange a frame both ways (SocketCAN loops frames back to the other sockets of the host).

@@ -12,7 +12,8 @@ using namespace softgrasp;
 
 static constexpr double kPi = 3.14159265358979323846;
 
-// Fixture: the apple against a rigid flat finger (reference/contact-mechanics.md worked check).
+// Fixture: the apple against a rigid flat finger (a hand-computed check of Johnson's circular
+// Hertz formulas, 1985 section 4.2: E = 2 MPa, nu = 0.35, R = 40 mm, P = 10 N).
 static HertzModel apple_on_flat() {
   const double E_star = effective_modulus_Pa(make_elastic(2.0e6, 0.35), rigid_material());
   return make_hertz(hertz_gap(1.0 / 0.040, 1.0 / 0.040, 0.0, 0.0, 0.0), E_star);

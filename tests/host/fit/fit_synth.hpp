@@ -1,6 +1,6 @@
 #pragma once
 // Synthetic measurements for the fit suites, from the closed-form laws written out here
-// (reference/contact-mechanics.md), not from the code under test: Hertz circular
+// (Johnson, Contact Mechanics, 1985), not from the code under test: Hertz circular
 // P = (4/3) E* sqrt(R) d^(3/2), Cattaneo-Mindlin Q = mu P [1 - (1 - x/x_max)^(3/2)].
 #include "sg_test.hpp"
 

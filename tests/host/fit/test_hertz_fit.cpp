@@ -11,7 +11,8 @@
 
 using namespace softgrasp;
 
-// Apple: E = 3 MPa, nu = 0.35 (reference/produce.md range 0.8-3.05 MPa), R = 40 mm, rigid plate.
+// Apple: E = 3 MPa, nu = 0.35 (published 0.8-3.05 MPa: Selcuk J. Agric. Food Sci. 2(3), 1992),
+// R = 40 mm, rigid plate.
 static const double kE = 3.0e6, kNu = 0.35, kR = 0.04, kEs = kE / (1 - kNu * kNu), kD0 = 0.8e-3;
 
 static IndentationGeometry plate_on_sphere(double R) {

@@ -1,6 +1,6 @@
 // Tests for fit/power_law_fit: the Xydas-Kao law a = c N^gamma recovered within its intervals
 // from noisy radii; a Hertzian fingertip gives gamma = 1/3 and its modulus back; a human-finger
-// exponent (0.17, reference/contact-mechanics.md) is recovered and warned about as non-Hertz.
+// exponent (0.17, an index finger: Xydas & Kao 1999) is recovered and warned about as non-Hertz.
 #include "sg_test.hpp"
 
 #include "softgrasp/common/error.hpp"

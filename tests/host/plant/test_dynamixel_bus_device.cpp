@@ -1,5 +1,5 @@
 // Tests for plant/dynamixel_bus_device: replies compared byte for byte with packets written out
-// by hand from reference/protocols.md (FF FF ID LEN INSTR|ERR PARAM... CHK, LEN = params + 2,
+// by hand from ROBOTIS Protocol 1.0 (FF FF ID LEN INSTR|ERR PARAM... CHK, LEN = params + 2,
 // CHK = ~(ID + LEN + INSTR + sum) & 0xFF; each checksum's sum is in the comment), fragmentation
 // byte by byte, resync after garbage and bad lengths, the checksum-error reply (bit 4) and none
 // for broadcast, instruction/range errors, the sync write's effect and its time record, reg write

@@ -1,5 +1,5 @@
 // Tests for plant/ft_sensor_device: answer frames compared byte for byte with frames written out
-// by hand from reference/protocols.md (IDs base << 4 | op, big-endian int16 gauges, float32
+// by hand from the NETCANOEM-style protocol (IDs base << 4 | op, big-endian int16 gauges, float32
 // calibration rows, u32 counts, units 2/3), requests with a wrong DLC / bad argument / another
 // base / the device's own answers left unanswered, reset (status cleared, watchdog reported
 // once), base and baud changes, silence; the gauge model: a known wrench through the matrix and
@@ -282,7 +282,7 @@ static void nano25_range_fits_int16_with_margin_and_saturation_clips(void** /*st
   uint16_t st = 1;
   auto sg = read_gauges(d, &st);
   assert_int_equal(sg[0], 32767);
-  assert_int_equal(st, 0);  // protocols.md names no saturation bit: clipped silently by default
+  assert_int_equal(st, 0);  // the protocol defines no saturation bit: clipped silently by default
   assert_int_equal(d.counters().saturated_samples, 1);
   w[0] = -250.0;
   d.set_wrench(w);

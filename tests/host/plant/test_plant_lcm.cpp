@@ -1,5 +1,5 @@
 // softgrasp-plant on LCM udpm, inside a private network namespace this test makes (nothing
-// reaches a real interface; reference/test-environment.md): it publishes plant_state_t at its
+// reaches a real interface: only loopback exists there): it publishes plant_state_t at its
 // nominal 100 Hz, obeys plant_command_t (fixture off, a load, quit: it then writes its report
 // and exits 0 by itself), counts a hand_setpoints_t and a malformed command without stopping.
 // The test stands in for the firmware (three ptys) and the bus (the hub in-process).

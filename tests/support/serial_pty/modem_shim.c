@@ -1,4 +1,4 @@
-/* LD_PRELOAD shim for libserialport on pseudo-terminals (reference/test-environment.md).
+/* LD_PRELOAD shim for libserialport on pseudo-terminals (tests/support/serial_pty/README.md).
  * 1. libserialport reads and sets the modem lines (TIOCMGET/TIOCMSET/TIOCMBIS/TIOCMBIC) on open
  *    and when DTR/RTS change; a pty implements none of them (EINVAL/ENOTTY) and sp_open would
  *    fail. When - and only when - the real ioctl fails that way, this shim answers from a

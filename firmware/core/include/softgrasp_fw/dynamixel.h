@@ -1,5 +1,5 @@
 /* dynamixel.h - Dynamixel Protocol 1.0 (AX-12A) packets and the per-finger servo bus driver
- * (reference/protocols.md, "Dynamixel Protocol 1.0").
+ * (ROBOTIS Dynamixel Protocol 1.0, the AX-12A e-Manual's control table).
  *
  * Instruction: FF FF ID LEN INSTR PARAM... CHK    Status: FF FF ID LEN ERR PARAM... CHK
  * LEN = params + 2; CHK = ~(ID + LEN + INSTR|ERR + sum(PARAM)) & 0xFF.

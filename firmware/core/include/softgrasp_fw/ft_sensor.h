@@ -1,5 +1,5 @@
 /* ft_sensor.h - 6-axis force/torque sensor on CAN, ATI NETCANOEM-style protocol
- * (reference/protocols.md, "6-axis force/torque sensor on CAN").
+ * (the frames of ATI's NETCANOEM CAN interface, as below).
  *
  * Frames: 11-bit ID = (base_id << 4) | opcode, payloads big-endian.
  *   0x0 request (DLC 0) -> ID|0x0: status u16, SG0, SG2, SG4 (int16)  and  ID|0x1: SG1, SG3, SG5

@@ -3,7 +3,7 @@
  * tools (C++17): plain C, static inline pack/unpack, no allocation, no I/O.
  *
  * Bus: classic CAN 2.0A (11-bit IDs), 1 Mbit/s, shared with the three F/T sensors
- * (reference/protocols.md: sensor IDs are (base << 4) | opcode; bases 0x1..0x3 -> 0x010..0x03F,
+ * (ft_sensor.h: sensor IDs are (base << 4) | opcode; bases 0x1..0x3 -> 0x010..0x03F,
  * below every host/hand ID, so sensor traffic wins arbitration).
  * All multi-byte fields little-endian (the sensors' own frames are big-endian: see ft_sensor.h).
  *

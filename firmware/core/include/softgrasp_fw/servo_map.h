@@ -1,7 +1,7 @@
 /* servo_map.h - THE one place where a joint torque becomes an AX-12A command, and where servo
  * units become joint angles.
  *
- * Angles: 0..1023 units over 300 deg (reference/protocols.md: 0.29 deg/unit), so
+ * Angles: 0..1023 units over 300 deg (AX-12A e-Manual: 0.29 deg/unit), so
  *   q [rad] = sign (units - zero_units) * SG_AX_RAD_PER_UNIT.
  * Torque -> command. The AX-12A is a position servo: it drives toward its goal with a torque
  * that grows with the position error (compliance slope, modelled as a stiffness k_s [N*m/rad])

@@ -1,4 +1,4 @@
-/* slcan.h - SLCAN (Lawicel ASCII) lines for CAN frames (reference/protocols.md, "SLCAN"):
+/* slcan.h - SLCAN (Lawicel ASCII) lines for CAN frames (the Lawicel CANUSB/CAN232 command set):
  * standard data frame "tIIILDD..\r" (3 hex digits ID, 1 hex digit length, 2 hex digits per
  * byte). Used where CAN travels over a byte stream: the QEMU port's USART and the POSIX port's
  * socket. Extended (T), remote (r/R) and adapter commands are recognised and rejected.
