@@ -16,6 +16,7 @@ Units are SI throughout and named in the keys (``_m``, ``_N``, ``_Nm``, ``_kg``,
 
 import json as _json
 import os as _os
+import warnings as _warnings
 
 import numpy as _np
 
@@ -24,7 +25,7 @@ from ._softgrasp import InputError, SOLVE_STATUS
 
 InputError.field = ""  # the dotted path of the offending field ("" for the whole document)
 
-__all__ = ["eval", "plan", "sim", "hold", "ForceSolver", "Surface", "InputError", "SOLVE_STATUS"]
+__all__ = ["eval", "plan", "sim", "hold", "ForceSolver", "Surface", "InputError", "ImplausibleWarning", "SOLVE_STATUS"]
 __version__ = "0.1.0"
 
 
@@ -42,7 +43,18 @@ def _document(doc, base_dir):
     return "", text, _os.fspath(base_dir) if base_dir is not None else ""
 
 
-def eval(doc, *, criterion=None, base_dir=None):
+class ImplausibleWarning(UserWarning):
+    """An input outside its plausible range, accepted because of ``allow_implausible=True``
+    (the CLI's ``--allow-implausible``): sizes 5 mm - 1 m, moduli 1 kPa - 100 GPa, mu 0.01 - 3,
+    masses against the volume, contacts on the surface, push directions inward."""
+
+
+def _warn_implausible(findings):
+    for f in findings:
+        _warnings.warn(f, ImplausibleWarning, stacklevel=3)
+
+
+def eval(doc, *, criterion=None, base_dir=None, allow_implausible=False):
     """Analyse a grasp (``softgrasp eval FILE --json``).
 
     doc: the eval document (object, fingertip, contacts, loads, ...) or a plan document (its
@@ -50,12 +62,17 @@ def eval(doc, *, criterion=None, base_dir=None):
     (overrides the document's). base_dir: directory of relative file names in a dict document
     (default: the working directory). Returns the CLI's JSON document as a dict; its
     ``feasible`` says whether every load is resisted (the CLI's exit status 0 or 1).
+    An input outside its plausible range (``E_Pa: 2``: did you mean 2e6?) raises
+    :class:`InputError` naming the field, unless ``allow_implausible=True``, when each is an
+    :class:`ImplausibleWarning` instead.
     """
-    out, _ = _softgrasp._eval(*_document(doc, base_dir), criterion or "")
+    out, _, findings = _softgrasp._eval(*_document(doc, base_dir), criterion or "", bool(allow_implausible))
+    _warn_implausible(findings)
     return _json.loads(out)
 
 
-def plan(doc, *, method=None, starts=None, criterion=None, nodes=None, k=None, seed=None, base_dir=None):
+def plan(doc, *, method=None, starts=None, criterion=None, nodes=None, k=None, seed=None, base_dir=None,
+         allow_implausible=False):
     """Plan where k contacts should touch the object (``softgrasp plan FILE --json``).
 
     method: ``"continuous"`` (default), ``"exhaustive"``, ``"fd"`` or ``"stochastic"``;
@@ -64,9 +81,11 @@ def plan(doc, *, method=None, starts=None, criterion=None, nodes=None, k=None, s
     seed: the stochastic method's random sequence. Each overrides the document's value, as the
     CLI's flags do. Returns the plan document (``found`` false when no grasp exists); pass it to
     :func:`eval` or :func:`hold`, or save it as JSON for ``softgrasp eval``.
+    Implausible inputs: as :func:`eval` (``allow_implausible``).
     """
-    out, _ = _softgrasp._plan(*_document(doc, base_dir), method or "", criterion or "", starts or 0,
-                              nodes or 0, k or 0, seed)
+    out, _, findings = _softgrasp._plan(*_document(doc, base_dir), method or "", criterion or "", starts or 0,
+                                        nodes or 0, k or 0, seed, bool(allow_implausible))
+    _warn_implausible(findings)
     return _json.loads(out)
 
 

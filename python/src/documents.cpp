@@ -7,6 +7,8 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <sstream>
+#include <vector>
 #include <string>
 
 #include "bindings.hpp"
@@ -16,6 +18,7 @@
 #include "softgrasp/io/eval_input.hpp"
 #include "softgrasp/io/plan_input.hpp"
 #include "softgrasp/io/plan_report.hpp"
+#include "softgrasp/io/plausibility.hpp"
 #include "softgrasp/io/report.hpp"
 #include "softgrasp/sim/basin.hpp"
 #include "softgrasp/sim/hold_test.hpp"
@@ -35,38 +38,53 @@ nlohmann::json read_doc(const std::string& path, const std::string& text, const 
   return doc;
 }
 
+/// The CLI's plausibility decision (io/plausibility.hpp) at the Python boundary: findings are an
+/// InputError naming the first unless `allow`, when their sentences are returned for
+/// warnings.warn (softgrasp.ImplausibleWarning).
+std::vector<std::string> plausibility(const std::vector<Implausible>& findings, bool allow) {
+  std::ostringstream ignored;
+  if (!allow) enforce_plausible(findings, false, ignored, "allow_implausible=True");  // throws on the first finding
+  std::vector<std::string> warnings;
+  for (const Implausible& f : findings) warnings.push_back(f.field + ": " + f.message + " (allowed by allow_implausible=True)");
+  return warnings;
+}
+
 py::tuple eval_doc(const std::string& path, const std::string& text, const std::string& base_dir,
-                   const std::string& criterion) {
+                   const std::string& criterion, bool allow_implausible) {
   std::string out;
   bool feasible = false;
+  std::vector<std::string> warnings;
   {
     py::gil_scoped_release nogil;
     std::optional<Criterion> override_c;
     if (!criterion.empty()) override_c = parse_criterion(criterion, "criterion");
     const nlohmann::json doc = read_doc(path, text, base_dir);
     const EvalSetup setup = read_eval_input(eval_input_of(doc), override_c);
+    warnings = plausibility(check_plausible(setup), allow_implausible);
     ForceSolverWorkspace ws(static_cast<int>(setup.model.contacts.size()));
     const GraspEvaluation ev = evaluate_grasp(setup.model, EvalOptions{}, ws);
     out = evaluation_json(setup, ev, hold_view(setup, ev)).dump(2);
     feasible = ev.feasible;
   }
-  return py::make_tuple(out, feasible);
+  return py::make_tuple(out, feasible, warnings);
 }
 
 py::tuple plan_doc(const std::string& path, const std::string& text, const std::string& base_dir,
-                   const PlanOverrides& o) {
+                   const PlanOverrides& o, bool allow_implausible) {
   std::string out;
   bool found = false;
+  std::vector<std::string> warnings;
   {
     py::gil_scoped_release nogil;
     PlanSetup setup = read_plan_input(read_doc(path, text, base_dir));
     apply_plan_overrides(o, setup);
+    warnings = plausibility(check_plausible(setup.problem), allow_implausible);
     setup.options.quiet = true;
     const Plan plan = plan_grasp(setup.problem, setup.options);
     out = plan_json(setup, plan).dump(2);
     found = plan.found;
   }
-  return py::make_tuple(out, found);
+  return py::make_tuple(out, found, warnings);
 }
 
 /// The summary (as `softgrasp sim SCENARIO --json`) and the time series, one list per column.
@@ -107,11 +125,11 @@ py::tuple hold_doc(const std::string& path, const std::string& text, const std::
 }  // namespace
 
 void bind_documents(py::module_& m) {
-  m.def("_eval", &eval_doc, py::arg("path"), py::arg("text"), py::arg("base_dir"), py::arg("criterion"));
+  m.def("_eval", &eval_doc, py::arg("path"), py::arg("text"), py::arg("base_dir"), py::arg("criterion"), py::arg("allow_implausible"));
   m.def(
       "_plan",
       [](const std::string& path, const std::string& text, const std::string& base_dir, const std::string& method,
-         const std::string& criterion, int starts, int nodes, int k, std::optional<long long> seed) {
+         const std::string& criterion, int starts, int nodes, int k, std::optional<long long> seed, bool allow_implausible) {
         PlanOverrides o;
         o.names = PlanOverrides::Names::kKeyword;
         o.method = method;
@@ -120,10 +138,10 @@ void bind_documents(py::module_& m) {
         if (nodes != 0) o.nodes = nodes;
         if (k != 0) o.k = k;
         o.seed = seed;
-        return plan_doc(path, text, base_dir, o);
+        return plan_doc(path, text, base_dir, o, allow_implausible);
       },
       py::arg("path"), py::arg("text"), py::arg("base_dir"), py::arg("method"), py::arg("criterion"),
-      py::arg("starts"), py::arg("nodes"), py::arg("k"), py::arg("seed"));
+      py::arg("starts"), py::arg("nodes"), py::arg("k"), py::arg("seed"), py::arg("allow_implausible"));
   m.def("_sim", &sim_doc, py::arg("path"), py::arg("text"), py::arg("base_dir"), py::arg("duration_s"));
   m.def("_hold", &hold_doc, py::arg("path"), py::arg("text"), py::arg("base_dir"), py::arg("basin"));
 }

@@ -140,6 +140,41 @@ def test_bad_documents_raise_with_the_field_path(tmp_path, path, value, field):
     assert str(e.value) in err
 
 
+def test_implausible_inputs_raise_unless_allowed_as_the_cli_does(tmp_path):
+    # E_Pa: 2 (MPa written as Pa) is well-formed but no object's modulus (1 kPa - 100 GPa): the
+    # CLI exits 2 naming the field; --allow-implausible warns and evaluates.
+    doc = bad_eval_doc(("object", "material", "E_Pa"), 2.0)
+    f = tmp_path / "implausible.json"
+    f.write_text(json.dumps(doc))
+    _, _, err = run_cli("eval", f, "--json", expect=(2,))
+    with pytest.raises(softgrasp.InputError) as e:
+        softgrasp.eval(doc)
+    assert e.value.field == "object.material.E_Pa"
+    # the CLI's sentence, with the Python way to go on
+    assert str(e.value).replace("allow_implausible=True", "--allow-implausible") in err
+    assert "did you mean 2e+06" in str(e.value)  # the likely slip is named
+    with pytest.warns(softgrasp.ImplausibleWarning, match="object.material.E_Pa"):
+        got = softgrasp.eval(doc, allow_implausible=True)
+    assert got == cli_json("eval", f, "--json", "--allow-implausible")
+    # a plausible document warns nothing
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", softgrasp.ImplausibleWarning)
+        softgrasp.eval(example("sphere_two_fingers.json"))
+
+
+def test_an_implausible_plan_raises_unless_allowed():
+    # semi-axes in millimetres under an _m key: a 60-80 m object
+    import yaml
+    doc = yaml.safe_load(open(example("apple_plan.yaml")))
+    doc["object"] = {"superquadric": {"semi_axes_m": [40, 40, 38], "exponents": [1, 1]},
+                     "material": {"E_Pa": 2.0e6, "nu": 0.385}, "mass_kg": 0.23, "mu": 0.36}
+    with pytest.raises(softgrasp.InputError) as e:
+        softgrasp.plan(doc, base_dir=example(""), starts=1)
+    assert e.value.field.startswith("object")
+    assert "semi_axes_m" in str(e.value)
+
+
 def test_not_a_document():
     with pytest.raises(softgrasp.InputError):
         softgrasp.eval([1, 2, 3])

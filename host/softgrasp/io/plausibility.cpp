@@ -160,15 +160,15 @@ void check_column(const std::string& column, const double* values, long n, const
   for (Implausible& f : one) out.push_back({f.field, "reaches " + f.message});
 }
 
-void enforce_plausible(const std::vector<Implausible>& findings, bool allow, std::ostream& warn) {
+void enforce_plausible(const std::vector<Implausible>& findings, bool allow, std::ostream& warn, const std::string& allow_name) {
   if (findings.empty()) return;
   if (!allow) {
     const Implausible& f = findings.front();
     const size_t more = findings.size() - 1;
     throw InputError(f.field, f.message + (more ? " (and " + std::to_string(more) + " more implausible input" + (more > 1 ? "s" : "") + ")" : "") +
-                                  "; --allow-implausible goes on with a warning");
+                                  "; " + allow_name + " goes on with a warning");
   }
-  for (const Implausible& f : findings) warn << "warning: " << f.field << ": " << f.message << " (--allow-implausible)\n";
+  for (const Implausible& f : findings) warn << "warning: " << f.field << ": " << f.message << " (" << allow_name << ")\n";
 }
 
 }  // namespace softgrasp

@@ -77,6 +77,8 @@ void check_column(const std::string& column, const double* values, long n, const
 
 /// The command line's decision (the boundary): findings are an InputError (exit 2) naming the
 /// first one and how many more, unless `allow`, when each is a warning line on `warn`.
-void enforce_plausible(const std::vector<Implausible>& findings, bool allow, std::ostream& warn);
+/// `allow_name` is how the caller's user allows them (the Python API: allow_implausible=True).
+void enforce_plausible(const std::vector<Implausible>& findings, bool allow, std::ostream& warn,
+                       const std::string& allow_name = "--allow-implausible");
 
 }  // namespace softgrasp
