@@ -253,21 +253,14 @@ int main(int argc, char** argv) {
              (m.from_host ? "HAND" : "HOST") + "\n";
       if (!s.comment.empty())
         comments += "CM_ SG_ " + std::to_string(m.id) + " " + s.name + " \"" + s.comment + "\";\n";
+      // The value tables from the protocol's lists (hand_protocol.h: SG_MODE_LIST, SG_REASON_LIST).
+      auto pair = [](int number, const char* name) { return std::to_string(number) + " \"" + name + "\" "; };
       if (s.name == "mode" || s.name == "prev_mode") {
-        values += "VAL_ " + std::to_string(m.id) + " " + s.name + " " + std::to_string(SG_MODE_IDLE) + " \"IDLE\" " +
-                  std::to_string(SG_MODE_APPROACH) + " \"APPROACH\" " + std::to_string(SG_MODE_GRASP) + " \"GRASP\" " +
-                  std::to_string(SG_MODE_HOLD) + " \"HOLD\" " + std::to_string(SG_MODE_RELEASE) + " \"RELEASE\" ;\n";
+#define SG_DBC_VALUE_(name, number, text) + pair(number, #name)
+        values += "VAL_ " + std::to_string(m.id) + " " + s.name + " " SG_MODE_LIST(SG_DBC_VALUE_) + ";\n";
       }
-      if (s.name == "reason") {
-        values += "VAL_ " + std::to_string(m.id) + " reason " + std::to_string(SG_REASON_BOOT) + " \"BOOT\" " +
-                  std::to_string(SG_REASON_HOST_REQUEST) + " \"HOST_REQUEST\" " + std::to_string(SG_REASON_SETPOINT_STALE) +
-                  " \"SETPOINT_STALE\" " + std::to_string(SG_REASON_STALE_RELEASE) + " \"STALE_RELEASE\" " +
-                  std::to_string(SG_REASON_HB_LOST) + " \"HB_LOST\" " + std::to_string(SG_REASON_FAULT) + " \"FAULT\" " +
-                  std::to_string(SG_REASON_RELEASE_DONE) + " \"RELEASE_DONE\" " + std::to_string(SG_REASON_REJECT_FAULT) +
-                  " \"REJECT_FAULT\" " + std::to_string(SG_REASON_REJECT_NOT_READY) + " \"REJECT_NOT_READY\" " +
-                  std::to_string(SG_REASON_REJECT_INVALID) + " \"REJECT_INVALID\" " + std::to_string(SG_REASON_FAULTS_CLEARED) +
-                  " \"FAULTS_CLEARED\" " + std::to_string(SG_REASON_PERIODIC) + " \"PERIODIC\" ;\n";
-      }
+      if (s.name == "reason") values += "VAL_ " + std::to_string(m.id) + " reason " SG_REASON_LIST(SG_DBC_VALUE_) + ";\n";
+#undef SG_DBC_VALUE_
     }
     out += "\n";
   }

@@ -148,12 +148,37 @@ static void command_gains_status_telemetry_round_trip(void **state) {
   assert_int_equal(f.dlc, SG_DLC_TLM_TORQUE);
 }
 
+/* HAND_HB: [0] counter, [1] mode, [2..3] faults little-endian (the layout of the header's table);
+ * the unpack gives back what was packed and refuses another ID or length. */
+static void hand_heartbeat_round_trip(void **state) {
+  (void)state;
+  sg_can_frame_t f;
+  sg_pack_hand_hb(200, SG_MODE_HOLD, (uint16_t)(SG_FAULT_FT_SILENT | SG_FAULT_CONFIG), &f);
+  assert_int_equal(f.id, 0x181);
+  assert_int_equal(f.dlc, 4);
+  assert_int_equal(f.data[0], 200);
+  assert_int_equal(f.data[1], 3);
+  assert_int_equal(f.data[2], 0x04);  /* bit 2 */
+  assert_int_equal(f.data[3], 0x10);  /* bit 12 = bit 4 of the high byte */
+  sg_msg_hand_hb_t m;
+  assert_true(sg_unpack_hand_hb(&f, &m));
+  assert_int_equal(m.counter, 200);
+  assert_int_equal(m.mode, SG_MODE_HOLD);
+  assert_int_equal(m.faults, SG_FAULT_FT_SILENT | SG_FAULT_CONFIG);
+  f.dlc = 3;
+  assert_false(sg_unpack_hand_hb(&f, &m));
+  f.dlc = 4;
+  f.id = SG_ID_STATUS;
+  assert_false(sg_unpack_hand_hb(&f, &m));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(bus_load_under_half_at_nominal_rates),
       cmocka_unit_test(id_map_is_unique_and_clear_of_sensors),
       cmocka_unit_test(setpoint_round_trip_and_scaling),
       cmocka_unit_test(command_gains_status_telemetry_round_trip),
+      cmocka_unit_test(hand_heartbeat_round_trip),
   };
   return cmocka_run_group_tests_name("fw_hand_protocol", tests, NULL, NULL);
 }

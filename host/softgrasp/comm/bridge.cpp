@@ -279,7 +279,8 @@ void Bridge::on_frame(const CanFrame& f) {
       if (news && log_) log_("hand: " + m.text);
     }
   } else if (!malformed && id == SG_ID_HAND_HB) {
-    if (f.dlc != SG_DLC_HAND_HB) {
+    sg_msg_hand_hb_t hb{};
+    if (!sg_unpack_hand_hb(&f, &hb)) {
       malformed = true;
     } else {
       if (silence_reported_ && log_) log_("hand heartbeat back after " + ms(now_ - last_hand_hb_us_) + " of silence");
@@ -287,8 +288,8 @@ void Bridge::on_frame(const CanFrame& f) {
       last_hand_hb_us_ = now_;
       hand_alive_ = true;
       silence_reported_ = false;
-      mode_ = f.data[1];
-      faults_ = sg_get_u16(&f.data[2]);
+      mode_ = hb.mode;
+      faults_ = hb.faults;
       if (!was_alive) publish_status();
     }
   } else if (!malformed && id >= SG_ID_TLM_JOINTS && id < SG_ID_TLM_JOINTS + SG_NUM_FINGERS) {

@@ -6,7 +6,20 @@
 
 namespace softgrasp::comm {
 
-static const char* const kModes[SG_MODE_COUNT_] = {"IDLE", "APPROACH", "GRASP", "HOLD", "RELEASE"};
+namespace {
+
+// Indexed by the mode's number (the list numbers them 0..COUNT-1: hand_protocol.h checks it).
+#define SG_HOST_NAME_(name, number, text) #name,
+const char* const kModes[SG_MODE_COUNT_] = {SG_MODE_LIST(SG_HOST_NAME_)};
+
+struct FaultName {
+  unsigned bit;
+  const char* name;
+};
+#define SG_HOST_FAULT_(name, bit, text) {bit, #name},
+const FaultName kFaults[] = {SG_FAULT_LIST(SG_HOST_FAULT_)};
+
+}  // namespace
 
 const char* mode_name(int mode) {
   if (mode >= 0 && mode < static_cast<int>(SG_MODE_COUNT_)) return kModes[mode];
@@ -15,34 +28,24 @@ const char* mode_name(int mode) {
 
 const char* reason_name(int reason) {
   switch (reason) {
-    case SG_REASON_BOOT: return "boot";
-    case SG_REASON_HOST_REQUEST: return "host request";
-    case SG_REASON_SETPOINT_STALE: return "setpoint stale";
-    case SG_REASON_STALE_RELEASE: return "setpoint stale, release";
-    case SG_REASON_HB_LOST: return "host heartbeat lost";
-    case SG_REASON_FAULT: return "fault";
-    case SG_REASON_RELEASE_DONE: return "release done";
-    case SG_REASON_REJECT_FAULT: return "refused: faults set";
-    case SG_REASON_REJECT_NOT_READY: return "refused: not ready";
-    case SG_REASON_REJECT_INVALID: return "refused: invalid";
-    case SG_REASON_FAULTS_CLEARED: return "faults cleared";
-    case SG_REASON_PERIODIC: return "periodic";
+#define SG_HOST_REASON_(name, number, text) \
+  case SG_REASON_##name:                    \
+    return text;
+    SG_REASON_LIST(SG_HOST_REASON_)
     default: return "unknown reason";
   }
 }
 
 std::string fault_names(uint32_t faults) {
-  static const char* const kNames[] = {"SETPOINT_STALE", "HOST_HB_LOST", "FT_SILENT",  "FT_ERROR",
-                                       "FT_CAN_RESET",   "SERVO_TIMEOUT", "SERVO_ERROR", "SERVO_COMM",
-                                       "FORCE_LIMIT",    "CAN_BUS_OFF",  "LOOP_OVERRUN", "WATCHDOG_RESET",
-                                       "CONFIG"};
-  static_assert(sizeof kNames / sizeof kNames[0] == 13, "one name per SG_FAULT_* bit");
   if (faults == 0) return "none";
   std::string s;
   for (unsigned b = 0; b < 32; ++b) {
     if (!(faults & (1u << b))) continue;
     if (!s.empty()) s += "|";
-    s += b < 13 ? kNames[b] : ("bit" + std::to_string(b));
+    const char* name = nullptr;
+    for (const FaultName& f : kFaults)
+      if (f.bit == b) name = f.name;
+    s += name ? std::string(name) : "bit" + std::to_string(b);
   }
   return s;
 }
@@ -53,6 +56,12 @@ int parse_mode(const std::string& s) {
   for (int m = 0; m < static_cast<int>(SG_MODE_COUNT_); ++m)
     if (u == kModes[m] || u == std::to_string(m)) return m;
   return -1;
+}
+
+std::string mode_legend() {
+  std::string s;
+  for (int m = 0; m < static_cast<int>(SG_MODE_COUNT_); ++m) s += (m ? ", " : "") + std::to_string(m) + " " + kModes[m];
+  return s;
 }
 
 }  // namespace softgrasp::comm

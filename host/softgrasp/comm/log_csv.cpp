@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "softgrasp/comm/channels.hpp"
+#include "softgrasp/comm/hand_text.hpp"
 #include "softgrasp/comm/lcm_log_reader.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
 #include "softgrasp/common/error.hpp"
@@ -221,7 +222,7 @@ std::vector<std::string> plot_log_csv(const LogCsvResult& r, const std::string& 
     s.x_label = "log time (s)";
     for (int f = 0; f < 3; ++f)
       s.panels.push_back({"finger " + std::to_string(f) + " joint angles", "angle (rad)", {"q_rad_" + std::to_string(f) + "_*"}, {}});
-    s.panels.push_back({"hand mode (0 IDLE 1 APPROACH 2 GRASP 3 HOLD 4 RELEASE)", "mode", {"mode"}, {}});
+    s.panels.push_back({"hand mode (" + mode_legend() + ")", "mode", {"mode"}, {}});
     for (int f = 0; f < 3; ++f) s.masks.push_back({{"q_rad_" + std::to_string(f) + "_*"}, "fingers_valid", f});
     const std::string png = out_dir + "/joints." + format;
     plot_csv(state->file, png, s);

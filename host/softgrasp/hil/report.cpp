@@ -88,7 +88,7 @@ std::vector<std::string> write_scenario_plots(const std::string& csv, const std:
   PlotSpec tl;
   tl.title = title + ": timeline";
   tl.x_label = "time (s)";
-  tl.panels.push_back({"hand mode (0 IDLE, 1 APPROACH, 2 GRASP, 3 HOLD, 4 RELEASE)", "mode", {"mode"}, {}});
+  tl.panels.push_back({"hand mode (" + comm::mode_legend() + ")", "mode", {"mode"}, {}});
   tl.panels.push_back({"fault bits (SG_FAULT_*)", "fault word", {"faults"}, {}});
   tl.panels.push_back({"applied load", "load force magnitude (N)", {"load_N"}, {}});
   tl.panels.push_back({"fingertips in contact", "contacts", {"contacts"}, {}});

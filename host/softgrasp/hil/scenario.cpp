@@ -9,7 +9,6 @@
 extern "C" {
 #include "softgrasp_fw/hand.h"
 #include "softgrasp_fw/hand_protocol.h"
-#include "softgrasp_fw/supervisor.h"
 }
 
 namespace softgrasp::hil {

@@ -101,48 +101,83 @@ static inline bool sg_can_hand_accepts(uint16_t id) {
 /* ---------------------------------------------------------------------------------------- */
 /* Modes, fault bits, transition reasons                                                    */
 /* ---------------------------------------------------------------------------------------- */
-/** Hand mode. IDLE (servo torque limits 0: limp) is the safe default: any unknown value is IDLE. */
-typedef enum sg_mode {
-  SG_MODE_IDLE = 0,
-  SG_MODE_APPROACH = 1, /**< move to the stand-off point before the target, no force */
-  SG_MODE_GRASP = 2,    /**< A.9-A.13 PD law with the force-limit loop, follows setpoints */
-  SG_MODE_HOLD = 3,     /**< same law, setpoints frozen */
-  SG_MODE_RELEASE = 4,  /**< retreat along -n at reduced torque, then IDLE */
-  SG_MODE_COUNT_ = 5
-} sg_mode_t;
+/* Each list is the one source of its names and numbers: X(NAME, NUMBER, TEXT). The enums below
+ * are made from them, and so are the host's names (host/softgrasp/comm/hand_text.cpp), the
+ * CAN database's value tables (tools/hand_protocol_dbc.cpp) and the mode legend of the LCM
+ * types' comments (checked by tests/host/comm/test_hand_text.cpp). */
 
-/** Sticky fault bits (STATUS.faults). Set by the supervisor, cleared only by COMMAND with
- *  SG_CMD_FLAG_CLEAR_FAULTS; a condition still present sets its bit again on the next tick. */
-#define SG_FAULT_SETPOINT_STALE (1u << 0)  /**< no COMMAND for stale bound: HOLD, later RELEASE */
-#define SG_FAULT_HOST_HB_LOST (1u << 1)    /**< no HOST_HB for its bound: HOLD */
-#define SG_FAULT_FT_SILENT (1u << 2)       /**< a sensor gave no sample within its bound */
-#define SG_FAULT_FT_ERROR (1u << 3)        /**< sensor status error bit (ADC, supply, EEPROM..) */
-#define SG_FAULT_FT_CAN_RESET (1u << 4)    /**< sensor reported CAN bus error (bit 14): reset */
-#define SG_FAULT_SERVO_TIMEOUT (1u << 5)   /**< servo reply timeouts in a row */
-#define SG_FAULT_SERVO_ERROR (1u << 6)     /**< servo status error: voltage, overheat, overload */
-#define SG_FAULT_SERVO_COMM (1u << 7)      /**< servo checksum/instruction errors in a row */
-#define SG_FAULT_FORCE_LIMIT (1u << 8)     /**< measured normal force over the commanded limit */
-#define SG_FAULT_CAN_BUS_OFF (1u << 9)     /**< controller went bus-off (auto-recovers) */
-#define SG_FAULT_LOOP_OVERRUN (1u << 10)   /**< control tick late or overran */
-#define SG_FAULT_WATCHDOG_RESET (1u << 11) /**< last reset was by the independent watchdog */
-#define SG_FAULT_CONFIG (1u << 12)         /**< sensor units/config invalid, bad setpoint */
-#define SG_FAULT_ALL_ 0x1FFFu
+/** Hand mode. IDLE (servo torque limits 0: limp) is the safe default: any unknown value is IDLE.
+ *  Numbers 0..SG_MODE_COUNT_-1 without gaps. */
+#define SG_MODE_LIST(X)                                                                     \
+  X(IDLE, 0, "limp: servo torque limits 0")                                                  \
+  X(APPROACH, 1, "move to the stand-off point before the target, no force")                  \
+  X(GRASP, 2, "A.9-A.13 PD law with the force-limit loop, follows setpoints")                \
+  X(HOLD, 3, "same law, setpoints frozen")                                                   \
+  X(RELEASE, 4, "retreat along -n at reduced torque, then IDLE")
 
-/** Why the mode changed (STATUS.reason). A rejected request is reported with from == to. */
-typedef enum sg_reason {
-  SG_REASON_BOOT = 0,
-  SG_REASON_HOST_REQUEST = 1,
-  SG_REASON_SETPOINT_STALE = 2, /**< first stale bound: -> HOLD */
-  SG_REASON_STALE_RELEASE = 3,  /**< second stale bound: -> RELEASE */
-  SG_REASON_HB_LOST = 4,
-  SG_REASON_FAULT = 5,          /**< any other fault -> RELEASE (or IDLE from APPROACH/RELEASE) */
-  SG_REASON_RELEASE_DONE = 6,   /**< RELEASE -> IDLE after its time bound */
-  SG_REASON_REJECT_FAULT = 7,   /**< request refused: fault bits set */
-  SG_REASON_REJECT_NOT_READY = 8, /**< request refused: sensors/servos still initialising */
-  SG_REASON_REJECT_INVALID = 9, /**< request refused: transition not allowed / bad setpoint */
-  SG_REASON_FAULTS_CLEARED = 10,
-  SG_REASON_PERIODIC = 0xFF     /**< periodic STATUS, not a transition */
-} sg_reason_t;
+/** Sticky fault bits (STATUS.faults): X(NAME, BIT, TEXT), SG_FAULT_NAME = 1 << BIT. Set by the
+ *  supervisor, cleared only by COMMAND with SG_CMD_FLAG_CLEAR_FAULTS; a condition still present
+ *  sets its bit again on the next tick. Bits 0..SG_FAULT_COUNT_-1 without gaps (16 at most:
+ *  STATUS and HAND_HB carry them in 16 bits). */
+#define SG_FAULT_LIST(X)                                                                    \
+  X(SETPOINT_STALE, 0, "no COMMAND for the stale bound: HOLD, later RELEASE")                \
+  X(HOST_HB_LOST, 1, "no HOST_HB for its bound: HOLD")                                       \
+  X(FT_SILENT, 2, "a sensor gave no sample within its bound")                                \
+  X(FT_ERROR, 3, "sensor status error bit (ADC, supply, EEPROM..)")                          \
+  X(FT_CAN_RESET, 4, "sensor reported CAN bus error (bit 14): reset")                        \
+  X(SERVO_TIMEOUT, 5, "servo reply timeouts in a row")                                       \
+  X(SERVO_ERROR, 6, "servo status error: voltage, overheat, overload")                       \
+  X(SERVO_COMM, 7, "servo checksum/instruction errors in a row")                             \
+  X(FORCE_LIMIT, 8, "measured normal force over the commanded limit")                        \
+  X(CAN_BUS_OFF, 9, "controller went bus-off (auto-recovers)")                               \
+  X(LOOP_OVERRUN, 10, "control tick late or overran")                                        \
+  X(WATCHDOG_RESET, 11, "last reset was by the independent watchdog")                        \
+  X(CONFIG, 12, "sensor units/config invalid, bad setpoint")
+
+/** Why the mode changed (STATUS.reason): X(NAME, NUMBER, TEXT), TEXT as the host says it. A
+ *  rejected request is reported with from == to. */
+#define SG_REASON_LIST(X)                                                                   \
+  X(BOOT, 0, "boot")                                                                         \
+  X(HOST_REQUEST, 1, "host request")                                                         \
+  X(SETPOINT_STALE, 2, "setpoint stale") /* first stale bound: -> HOLD */                    \
+  X(STALE_RELEASE, 3, "setpoint stale, release") /* second stale bound: -> RELEASE */        \
+  X(HB_LOST, 4, "host heartbeat lost")                                                       \
+  X(FAULT, 5, "fault") /* any other fault -> RELEASE (or IDLE from APPROACH/RELEASE) */      \
+  X(RELEASE_DONE, 6, "release done") /* RELEASE -> IDLE after its time bound */              \
+  X(REJECT_FAULT, 7, "refused: faults set")                                                  \
+  X(REJECT_NOT_READY, 8, "refused: not ready") /* sensors/servos still initialising */       \
+  X(REJECT_INVALID, 9, "refused: invalid") /* transition not allowed / bad setpoint */       \
+  X(FAULTS_CLEARED, 10, "faults cleared")                                                    \
+  X(PERIODIC, 0xFF, "periodic") /* periodic STATUS, not a transition */
+
+#define SG_LIST_ENUM_MODE_(name, number, text) SG_MODE_##name = (number),
+#define SG_LIST_ENUM_REASON_(name, number, text) SG_REASON_##name = (number),
+#define SG_LIST_ENUM_FAULT_(name, bit, text) SG_FAULT_##name = (1 << (bit)),
+#define SG_LIST_COUNT_(name, number, text) +1
+
+typedef enum sg_mode { SG_MODE_LIST(SG_LIST_ENUM_MODE_) SG_MODE_COUNT_ = 0 SG_MODE_LIST(SG_LIST_COUNT_) } sg_mode_t;
+typedef enum sg_reason { SG_REASON_LIST(SG_LIST_ENUM_REASON_) } sg_reason_t;
+enum sg_fault_bit { SG_FAULT_LIST(SG_LIST_ENUM_FAULT_) SG_FAULT_COUNT_ = 0 SG_FAULT_LIST(SG_LIST_COUNT_) };
+/** Every fault bit. */
+#define SG_FAULT_ALL_ ((1u << SG_FAULT_COUNT_) - 1u)
+/** What the hand does on a fault (the supervisor's rule, which a host judging a run relies on):
+ *  the host going quiet HOLDs (and a second stale bound releases); every other fault RELEASEs. */
+#define SG_FAULTS_HOLD (SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST)
+#define SG_FAULTS_RELEASE (SG_FAULT_ALL_ & ~(unsigned)SG_FAULTS_HOLD)
+
+/* The lists' shapes: modes numbered 0..COUNT-1 (their sum and their largest), fault bits
+ * 0..COUNT-1 (their masks' sum is ALL) within the 16 bits of STATUS and HAND_HB. */
+#ifdef __cplusplus
+#define SG_PROTOCOL_ASSERT_(cond, why) static_assert(cond, why)
+#else
+#define SG_PROTOCOL_ASSERT_(cond, why) _Static_assert(cond, why)
+#endif
+#define SG_LIST_SUM_(name, number, text) +(number)
+#define SG_LIST_MASK_SUM_(name, bit, text) +(1u << (bit))
+SG_PROTOCOL_ASSERT_(0 SG_MODE_LIST(SG_LIST_SUM_) == SG_MODE_COUNT_ * (SG_MODE_COUNT_ - 1) / 2 && SG_MODE_RELEASE == SG_MODE_COUNT_ - 1,
+                    "SG_MODE_LIST: numbers 0..COUNT-1");
+SG_PROTOCOL_ASSERT_((0u SG_FAULT_LIST(SG_LIST_MASK_SUM_)) == SG_FAULT_ALL_ && SG_FAULT_COUNT_ <= 16,
+                    "SG_FAULT_LIST: bits 0..COUNT-1, at most 16");
 
 /* ---------------------------------------------------------------------------------------- */
 /* Scaling                                                                                  */
@@ -374,6 +409,15 @@ static inline bool sg_unpack_status(const sg_can_frame_t *f, sg_msg_status_t *m)
 static inline void sg_pack_hand_hb(uint8_t counter, uint8_t mode, uint16_t faults, sg_can_frame_t *f) {
   f->id = SG_ID_HAND_HB; f->dlc = SG_DLC_HAND_HB;
   f->data[0] = counter; f->data[1] = mode; sg_put_u16(&f->data[2], faults);
+}
+typedef struct sg_msg_hand_hb {
+  uint8_t counter, mode;
+  uint16_t faults;
+} sg_msg_hand_hb_t;
+static inline bool sg_unpack_hand_hb(const sg_can_frame_t *f, sg_msg_hand_hb_t *m) {
+  if (f->id != SG_ID_HAND_HB || f->dlc != SG_DLC_HAND_HB) return false;
+  m->counter = f->data[0]; m->mode = f->data[1]; m->faults = sg_get_u16(&f->data[2]);
+  return true;
 }
 
 /** TLM_JOINTS(f): q[3] int16 1e-4 rad, [6] flags (bit0 in contact, bit1 sensor ok, bit2 servos

@@ -27,8 +27,8 @@
 
 #include "softgrasp_fw/hand_protocol.h"
 
-#define SG_FAULTS_HOLD (SG_FAULT_SETPOINT_STALE | SG_FAULT_HOST_HB_LOST)
-#define SG_FAULTS_RELEASE (SG_FAULT_ALL_ & ~SG_FAULTS_HOLD)
+/* SG_FAULTS_HOLD / SG_FAULTS_RELEASE: which faults hold and which release are part of the
+ * protocol (hand_protocol.h), so the host can judge a run without this header. */
 #define SG_SUP_EVENTS 8u
 
 typedef struct sg_supervisor_cfg {
