@@ -8,7 +8,7 @@
 // runs each scenario, deletes the namespace (also on failure or SIGINT/SIGTERM). Without --plan it
 // plans the apple (examples/apple_plan.yaml) with the softgrasp CLI. Writes DIR/hil_report.json,
 // DIR/hil_report.txt and per scenario DIR/NAME/ (LCM log, candump log, CSV, PNG plots).
-// With --serve [--serve-seconds S] [--netns NAME]: no scenario; the simulated hand is kept up in
+// With --serve [--duration S] [--netns NAME]: no scenario; the simulated hand is kept up in
 // the namespace NAME (default softgrasp-hand) for the user's own `ip netns exec NAME softgrasp
 // run ...` (it prints that command), until Ctrl-C or S seconds (host/softgrasp/hil/serve.hpp).
 // Last line: `hil: N passed, M failed`. Exit 0 when every scenario passed, 1 when one failed,
@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
   app.add_flag("--serve", serve,
                "no scenario: keep the simulated hand (firmware, plant with the object placed for the plan, bridge) up in a network "
                "namespace for your own softgrasp run (the command is printed); Ctrl-C stops it");
-  app.add_option("--serve-seconds", serve_s, "with --serve: stop after this many seconds (default 0: on Ctrl-C only)")->check(CLI::NonNegativeNumber);
+  app.add_option("--duration", serve_s, "with --serve: stop after this many seconds (default 0: on Ctrl-C only)")->check(CLI::NonNegativeNumber);
   app.add_option("--netns", serve_ns, "with --serve: the network namespace's name (default softgrasp-hand)");
   app.add_option("--in-netns", netns_dir, "(internal) run inside the namespace")->group("");
   app.add_option("--lcm-url", lcm_url, "(internal) LCM URL inside the namespace")->group("");
@@ -180,7 +180,7 @@ int main(int argc, char** argv) {
       }
     if (app.count("--out") == 0) out_dir = "build/hand";
   } else {
-    for (const char* o : {"--serve-seconds", "--netns"})
+    for (const char* o : {"--duration", "--netns"})
       if (app.count(o) > 0) {
         std::fprintf(stderr, "softgrasp-hil: %s: only with --serve\n", o);
         return 2;

@@ -129,10 +129,10 @@ static void a_second_server_on_the_same_namespace_is_refused(void**) {
   if (stat(plan.c_str(), &sb) != 0) assert_int_equal(run("plan " + kSrc + "/examples/apple_plan.yaml --out " + plan).code, 0);
   const std::string ns = "sg-serve-" + std::to_string(getpid());
   Process first;
-  first.start({kHil, "--serve", "--serve-seconds", "60", "--netns", ns, "--plan", plan, "--out", path_of("first")}, path_of("first.out"), path_of("first.err"),
+  first.start({kHil, "--serve", "--duration", "60", "--netns", ns, "--plan", plan, "--out", path_of("first")}, path_of("first.out"), path_of("first.err"),
               "softgrasp-hil --serve");
   const bool ready = first.wait_for_line("softgrasp-hil: hand ready", 60.0);
-  const Run second = run_shell(kHil + " --serve --serve-seconds 5 --netns " + ns + " --plan " + plan + " --out " + path_of("second"));
+  const Run second = run_shell(kHil + " --serve --duration 5 --netns " + ns + " --plan " + plan + " --out " + path_of("second"));
   first.stop(SIGINT, 30.0);
   assert_true(ready);
   assert_int_equal(second.code, 3);
@@ -148,7 +148,7 @@ static void scenario_options_with_serve_and_serve_options_without_are_refused(vo
   r = run_shell(kHil + " --serve --loads 3");
   assert_int_equal(r.code, 2);
   assert_non_null(strstr(r.err.c_str(), "--loads"));
-  r = run_shell(kHil + " --serve-seconds 5");
+  r = run_shell(kHil + " --duration 5");
   assert_int_equal(r.code, 2);
   assert_non_null(strstr(r.err.c_str(), "only with --serve"));
   r = run_shell(kHil + " --serve --netns 'bad/name'");
