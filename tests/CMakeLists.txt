@@ -58,3 +58,10 @@ endif()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/docs/test_docs.sh.in ${CMAKE_BINARY_DIR}/tests/test_docs @ONLY
                FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 add_test(NAME test_docs COMMAND ${CMAKE_BINARY_DIR}/tests/test_docs)
+
+# The module layers (tools/check_layers.py, docs/architecture.md): no include against the
+# declared direction, the firmware core free of port, vendor and OS headers; the check itself is
+# tested on planted violations. One script, build/tests/test_layers.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/layers/test_layers.sh.in ${CMAKE_BINARY_DIR}/tests/test_layers @ONLY
+               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+add_test(NAME test_layers COMMAND ${CMAKE_BINARY_DIR}/tests/test_layers)

@@ -6,7 +6,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 namespace softgrasp {
 namespace {

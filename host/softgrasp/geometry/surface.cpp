@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "softgrasp/grasp/loads.hpp"
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/sphere_directions.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 namespace softgrasp {
 namespace {

@@ -1,4 +1,4 @@
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>

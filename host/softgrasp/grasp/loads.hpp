@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "softgrasp/geometry/sphere_directions.hpp"  // the load families' directions
 #include "softgrasp/grasp/force_problem.hpp"
 
 namespace softgrasp {
@@ -30,11 +31,6 @@ struct LoadCase {
 };
 
 inline constexpr double kStandardGravity_m_s2 = 9.80665;
-
-/// n near-uniform unit directions: the Fibonacci (golden-angle) lattice on the sphere
-/// (Gonzalez 2010, "Measurement of areas on a sphere using Fibonacci and latitude-longitude
-/// lattices"). n = 1 gives -z (straight down); n = 2 gives -z and +z; n >= 1 required.
-std::vector<Eigen::Vector3d> sphere_directions(int n);
 
 /// Wrench of force F_N applied at point c_B_m.
 Vector6d wrench_of_force(const Eigen::Vector3d& F_N, const Eigen::Vector3d& c_B_m);

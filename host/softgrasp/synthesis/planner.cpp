@@ -14,7 +14,7 @@
 #include "softgrasp/synthesis/exhaustive_search.hpp"
 #include "softgrasp/synthesis/layout_value.hpp"
 #include "softgrasp/synthesis/no_grasp_reason.hpp"
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 namespace softgrasp {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 using namespace softgrasp;
 

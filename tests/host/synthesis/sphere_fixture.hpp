@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "softgrasp/grasp/force_solver.hpp"
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 #include "softgrasp/synthesis/synthesis_problem.hpp"
 
 namespace sphere_fixture {

@@ -7,7 +7,7 @@
 
 #include "softgrasp/grasp/loads.hpp"
 #include "softgrasp/synthesis/continuous_synthesis.hpp"
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 using namespace softgrasp;
 

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "softgrasp/synthesis/preload_synthesis.hpp"
-#include "softgrasp/synthesis/surface_chart.hpp"
+#include "softgrasp/geometry/surface_chart.hpp"
 
 using namespace softgrasp;
 
