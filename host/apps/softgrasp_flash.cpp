@@ -70,7 +70,15 @@ int main(int argc, char** argv) {
   int baud = 115200;
   bool list = false, mass_erase = false, force = false, no_go = false, verify_only = false;
   app.add_option("--port", port, "serial port of the USB-UART adapter, e.g. /dev/ttyUSB0");
-  app.add_option("--baud", baud, "bit rate (the bootloader autobauds; 115200 is safe)")->check(CLI::Range(1200, 4000000));
+  // AN2606: the STM32F4's ROM bootloader autobauds its USART from 1200 to 115200 bit/s only.
+  app.add_option("--baud", baud, "bit rate, 1200..115200 (the ROM bootloader autobauds within that range; default 115200)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            const long b = std::strtol(v.c_str(), nullptr, 10);
+            return b >= 1200 && b <= 115200 ? std::string()
+                                            : "the STM32 ROM bootloader's USART autobauds from 1200 to 115200 bit/s (AN2606), got " + v;
+          },
+          "1200..115200"));
   app.add_flag("--list", list, "list serial ports (USB vendor:product ids, descriptions) and exit");
   app.add_flag("--mass-erase", mass_erase, "erase the whole flash instead of only the sectors the image needs");
   app.add_flag("--force", force, "flash a known chip other than the STM32F405 the firmware is built for");

@@ -102,7 +102,8 @@ class LibSerialPort final : public SerialPort {
     }
   }
   long write_checked(const uint8_t* data, std::size_t n, int timeout_ms) {
-    const sp_return r = sp_blocking_write(port_, data, n, static_cast<unsigned>(timeout_ms < 0 ? 0 : timeout_ms));
+    // sp_blocking_write's timeout 0 means no timeout at all: a stalled peer would hang us.
+    const sp_return r = timeout_ms <= 0 ? sp_nonblocking_write(port_, data, n) : sp_blocking_write(port_, data, n, static_cast<unsigned>(timeout_ms));
     if (r < 0) error_ = "write failed: " + last_sp_error();
     return r < 0 ? -1 : static_cast<long>(r);
   }

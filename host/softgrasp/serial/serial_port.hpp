@@ -44,7 +44,8 @@ class SerialPort {
  public:
   virtual ~SerialPort() = default;
   // Writes all bytes, blocking up to timeout_ms; returns the number written (< n on timeout),
-  // or -1 on an I/O error.
+  // or -1 on an I/O error. timeout_ms <= 0 writes what the output buffer takes now and never
+  // waits (libserialport's blocking write takes 0 as "forever": issue 19 item 7).
   virtual long write(const uint8_t* data, std::size_t n, int timeout_ms) = 0;
   // Reads up to n bytes, returning as soon as n arrived or timeout_ms passed; returns the number
   // read (0 on timeout), or -1 on an I/O error - a hang-up included (a USB adapter unplugged:

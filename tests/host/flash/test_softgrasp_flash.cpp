@@ -65,7 +65,7 @@ static void start_sim(Sim& s, const std::vector<std::string>& extra) {
 }
 
 static sg_pty::Run flash(const Sim& s, const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-  std::vector<std::string> argv = {sg_pty::ns_tool(), "--", kBin + "/softgrasp-flash", "--port", s.dev.pty, "--baud", "1000000"};
+  std::vector<std::string> argv = {sg_pty::ns_tool(), "--", kBin + "/softgrasp-flash", "--port", s.dev.pty, "--baud", "115200"};
   argv.insert(argv.end(), args.begin(), args.end());
   return sg_pty::run(argv, scratch(), 30.0, env);
 }
@@ -195,6 +195,11 @@ static void test_bad_input_exit_2(void**) {
   assert_int_equal(r.code, 2);
   r = flash(s, {"--retries", "-1", ghex});
   assert_int_equal(r.code, 2);
+  // Above what the ROM bootloader autobauds (AN2606: 1200..115200 bit/s): refused, naming why.
+  r = sg_pty::run({sg_pty::ns_tool(), "--", kBin + "/softgrasp-flash", "--port", s.dev.pty, "--baud", "4000000", ghex}, scratch(), 30.0, {});
+  assert_int_equal(r.code, 2);
+  assert_non_null(strstr(r.err.c_str(), "--baud"));
+  assert_non_null(strstr(r.err.c_str(), "115200"));
   // Nothing of this reached the device: its flash is still erased.
   const Bytes f = final_flash(s);
   assert_int_equal(std::count(f.begin(), f.end(), uint8_t(0xFF)), 1024 * 1024);

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/serial/serial_port.hpp"
@@ -142,6 +143,22 @@ static void test_hangup_is_an_error_at_once(void**) {
   assert_true(port->write(&ping, 1, 100) < 1);
 }
 
+// A peer that reads nothing: a write with timeout 0 takes what fits and returns (libserialport's
+// blocking write would wait forever with 0). SIGALRM ends the suite (a failure, not a hang) if
+// it blocks; the pty's buffer (a few kB) cannot take 1 MiB, so fewer bytes are written.
+static void a_write_with_timeout_zero_never_blocks(void**) {
+  auto port = open_serial_port(g_slave, SerialSettings{});
+  std::vector<uint8_t> big(1 << 20, 0x55);
+  alarm(20);
+  const long w = port->write(big.data(), big.size(), 0);
+  alarm(0);
+  assert_true(w >= 0);
+  assert_true(w < static_cast<long>(big.size()));
+  uint8_t sink[4096];
+  while (read(g_master, sink, sizeof sink) > 0) {
+  }  // drain what was written
+}
+
 int main(int argc, char** argv) {
   if (!sg_pty::inside_ns()) {
     // The pty is made before entering the namespace, so that sg-pty-ns can alias it; the master
@@ -174,6 +191,7 @@ int main(int argc, char** argv) {
       cmocka_unit_test(test_open_8e1_and_move_bytes),
       cmocka_unit_test(test_8n1_and_errors),
       cmocka_unit_test(test_hangup_is_an_error_at_once),
+      cmocka_unit_test(a_write_with_timeout_zero_never_blocks),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
