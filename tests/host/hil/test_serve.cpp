@@ -124,9 +124,11 @@ static void a_second_server_on_the_same_namespace_is_refused(void**) {
     std::printf("SKIPPED: needs root and iproute2 (network namespaces)\n");
     skip();
   }
-  const std::string plan = kBuild + "/demo/apple_plan.json";
-  struct stat sb{};
-  if (stat(plan.c_str(), &sb) != 0) assert_int_equal(run("plan " + kSrc + "/examples/apple_plan.yaml --out " + plan).code, 0);
+  // Fixture: the demo's plan, planned into this test's scratch directory (a fresh clone has no
+  // build/demo/ yet).
+  const std::string plan = path_of("apple_plan.json");
+  const Run planned = run("plan " + kSrc + "/examples/apple_plan.yaml --out " + plan);
+  if (planned.code != 0) fail_msg("softgrasp plan exited %d: %s", planned.code, planned.err.c_str());
   const std::string ns = "sg-serve-" + std::to_string(getpid());
   Process first;
   first.start({kHil, "--serve", "--duration", "60", "--netns", ns, "--plan", plan, "--out", path_of("first")}, path_of("first.out"), path_of("first.err"),
