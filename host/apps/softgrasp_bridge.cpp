@@ -13,9 +13,12 @@
 #include <iostream>
 
 #include "softgrasp/can/can_bus.hpp"
+#include "softgrasp/can/slcan_bus.hpp"
+#include "softgrasp/serial/serial_port.hpp"
 #include "softgrasp/comm/bridge.hpp"
 #include "softgrasp/comm/channels.hpp"
 #include "softgrasp/comm/lcm_util.hpp"
+#include "softgrasp/common/error.hpp"
 #include "tool_main.hpp"
 
 namespace {
@@ -49,6 +52,16 @@ int main(int argc, char** argv) {
   return tool::run_tool("softgrasp-bridge", app, argc, argv, [&] {
     std::unique_ptr<lcm::LCM> lcm = comm::open_lcm(lcm_url);
     std::unique_ptr<CanBus> bus = open_can_bus(can_url);
+    if (can_url.rfind("slcan:", 0) == 0) {
+      // A UART-attached adapter at SLCAN's usual 115200 bit/s cannot carry the hand's traffic.
+      const std::string device = can_url.substr(6, can_url.find('@') == std::string::npos ? std::string::npos : can_url.find('@') - 6);
+      try {
+        const std::string w = slcan_capacity_warning(serial_port_info(device), 115200);
+        if (!w.empty()) std::cerr << "softgrasp-bridge: warning: " << w << "\n";
+      } catch (const InputError&) {
+        // the port opened, so it exists; a device libserialport cannot describe gets no advice
+      }
+    }
     tool::install_stop_handlers();
 
     comm::BridgeConfig cfg;

@@ -2,11 +2,13 @@
 #include "softgrasp/can/slcan_bus.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
 #include "softgrasp/common/error.hpp"
 #include "softgrasp/serial/serial_port.hpp"
+#include "softgrasp_fw/hand_protocol.h"
 #include "softgrasp_fw/slcan.h"
 
 namespace softgrasp {
@@ -176,6 +178,29 @@ class SlcanBus final : public CanBus {
 };
 
 }  // namespace
+
+double slcan_nominal_rx_bps() {
+  double bps = 0;
+  sg_nominal_traffic(
+      [](uint32_t dlc, uint32_t frames_per_s, bool from_host, void* ctx) {
+        const double chars = from_host ? 2.0 : 6.0 + 2.0 * dlc;  // "z\r", or "tIIIL" + data + "\r"
+        *static_cast<double*>(ctx) += frames_per_s * chars * 10.0;
+      },
+      &bps);
+  return bps;
+}
+
+std::string slcan_capacity_warning(const SerialPortInfo& port, long baud) {
+  if (port.transport == "usb" || port.usb_vid >= 0) return "";
+  const double need = slcan_nominal_rx_bps(), have = static_cast<double>(baud);
+  if (have >= need) return "";
+  char b[400];
+  std::snprintf(b, sizeof b,
+                "%s is not a USB adapter: its serial line at %ld bit/s (8N1) carries %.0f %% of the %.0f kbit/s of SLCAN text "
+                "the hand's nominal traffic needs, so frames will be lost; use a USB SLCAN adapter (CANable) or SocketCAN",
+                port.name.c_str(), baud, 100.0 * have / need, need / 1e3);
+  return b;
+}
 
 int slcan_bitrate_code(long bitrate_bps) {
   static const long kRates[] = {10000, 20000, 50000, 100000, 125000, 250000, 500000, 800000, 1000000};

@@ -18,6 +18,8 @@
 #include <thread>
 
 #include "softgrasp/can/can_bus.hpp"
+#include "softgrasp/can/slcan_bus.hpp"
+#include "softgrasp/serial/serial_port.hpp"
 #include "softgrasp/common/error.hpp"
 extern "C" {
 #include "softgrasp_fw/slcan.h"
@@ -255,6 +257,27 @@ static void a_silent_device_is_an_input_error(void** /*state*/) {
   }
 }
 
+// The SLCAN text toward the host at the hand's nominal traffic, by hand from the protocol's
+// rates and DLCs (hand_protocol.h), 10 bits a character: frames the host receives as 6 + 2 DLC
+// characters - F/T requests 750/s (DLC 0: 60 bits), responses 750/s of DLC 8 (220) and 750/s of
+// DLC 6 (180), HAND_HB 10/s (140), STATUS 50/s (220), telemetry 150/s each of DLC 8, 8, 6 -
+// 450 400 bit/s; and "z" CR (20 bits) for each of the 713 frames/s the host sends (COMMAND 100,
+// SP_POINT 300, SP_DIR 300, GAINS 3, HOST_HB 10): 14 260. In all 464 660 bit/s.
+static void a_uart_adapter_at_115200_is_warned_a_usb_one_not(void** /*state*/) {
+  SG_ASSERT_NEAR(slcan_nominal_rx_bps(), 464660.0, 1e-6);
+  SerialPortInfo uart;
+  uart.name = "/dev/ttyS1";
+  uart.transport = "native";
+  const std::string w = slcan_capacity_warning(uart, 115200);
+  SG_ASSERT_TRUE_MSG(w.find("/dev/ttyS1") != std::string::npos && w.find("25 %") != std::string::npos && w.find("465 kbit/s") != std::string::npos,
+                     "warning: %s", w.c_str());
+  assert_string_equal(slcan_capacity_warning(uart, 921600).c_str(), "");  // fast enough
+  SerialPortInfo usb = uart;
+  usb.transport = "usb";
+  usb.usb_vid = 0x1d50;
+  assert_string_equal(slcan_capacity_warning(usb, 115200).c_str(), "");
+}
+
 int main(int argc, char** argv) {
   if (!in_pty_ns() && argc >= 1) {
     const std::string ns = std::string(SOFTGRASP_BUILD_DIR) + "/tests/support/sg-pty-ns";
@@ -271,6 +294,7 @@ int main(int argc, char** argv) {
       cmocka_unit_test(default_bitrate_is_the_hand_bus),
       cmocka_unit_test(a_refused_bitrate_is_an_input_error),
       cmocka_unit_test(a_silent_device_is_an_input_error),
+      cmocka_unit_test(a_uart_adapter_at_115200_is_warned_a_usb_one_not),
   };
   return cmocka_run_group_tests_name("can/slcan_bus", tests, nullptr, nullptr);
 }

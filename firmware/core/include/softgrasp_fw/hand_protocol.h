@@ -230,22 +230,34 @@ static inline uint32_t sg_can_frame_bits_worst(uint32_t n) {
   return 47u + 8u * n + (33u + 8u * n) / 4u;
 }
 
+/** The nominal traffic at the rates above, one call per kind of frame: its DLC, frames per
+ *  second and whether the host sends it. The one list of the bus's traffic: the bus load below
+ *  and the host's SLCAN capacity check (host/softgrasp/can/slcan_bus.hpp) read it. */
+typedef void (*sg_traffic_visit_t)(uint32_t dlc, uint32_t frames_per_s, bool from_host, void *ctx);
+static inline void sg_nominal_traffic(sg_traffic_visit_t visit, void *ctx) {
+  const uint32_t F = SG_NUM_FINGERS;
+  visit(SG_FT_DLC_REQUEST, F * SG_NOMINAL_FT_HZ, false, ctx);
+  visit(SG_FT_DLC_RESPONSE_A, F * SG_NOMINAL_FT_HZ, false, ctx);
+  visit(SG_FT_DLC_RESPONSE_B, F * SG_NOMINAL_FT_HZ, false, ctx);
+  visit(SG_DLC_COMMAND, SG_NOMINAL_SETPOINT_HZ, true, ctx);
+  visit(SG_DLC_SP_POINT, F * SG_NOMINAL_SETPOINT_HZ, true, ctx);
+  visit(SG_DLC_SP_DIR, F * SG_NOMINAL_SETPOINT_HZ, true, ctx);
+  visit(SG_DLC_GAINS, F * SG_NOMINAL_GAINS_HZ, true, ctx);
+  visit(SG_DLC_HOST_HB, SG_NOMINAL_HB_HZ, true, ctx);
+  visit(SG_DLC_HAND_HB, SG_NOMINAL_HB_HZ, false, ctx);
+  visit(SG_DLC_STATUS, SG_NOMINAL_STATUS_HZ, false, ctx);
+  visit(SG_DLC_TLM_JOINTS, F * SG_NOMINAL_TLM_HZ, false, ctx);
+  visit(SG_DLC_TLM_FORCE, F * SG_NOMINAL_TLM_HZ, false, ctx);
+  visit(SG_DLC_TLM_TORQUE, F * SG_NOMINAL_TLM_HZ, false, ctx);
+}
+static inline void sg_bus_bits_visit_(uint32_t dlc, uint32_t frames_per_s, bool from_host, void *ctx) {
+  (void)from_host;
+  *(uint32_t *)ctx += frames_per_s * sg_can_frame_bits_worst(dlc);
+}
 /** Total bit/s on the bus at the nominal rates above (see header comment). */
 static inline uint32_t sg_bus_load_nominal_bps(void) {
-  const uint32_t F = SG_NUM_FINGERS;
   uint32_t b = 0;
-  b += F * SG_NOMINAL_FT_HZ *
-       (sg_can_frame_bits_worst(SG_FT_DLC_REQUEST) + sg_can_frame_bits_worst(SG_FT_DLC_RESPONSE_A) +
-        sg_can_frame_bits_worst(SG_FT_DLC_RESPONSE_B));
-  b += SG_NOMINAL_SETPOINT_HZ * sg_can_frame_bits_worst(SG_DLC_COMMAND);
-  b += F * SG_NOMINAL_SETPOINT_HZ *
-       (sg_can_frame_bits_worst(SG_DLC_SP_POINT) + sg_can_frame_bits_worst(SG_DLC_SP_DIR));
-  b += F * SG_NOMINAL_GAINS_HZ * sg_can_frame_bits_worst(SG_DLC_GAINS);
-  b += SG_NOMINAL_HB_HZ * (sg_can_frame_bits_worst(SG_DLC_HOST_HB) + sg_can_frame_bits_worst(SG_DLC_HAND_HB));
-  b += SG_NOMINAL_STATUS_HZ * sg_can_frame_bits_worst(SG_DLC_STATUS);
-  b += F * SG_NOMINAL_TLM_HZ *
-       (sg_can_frame_bits_worst(SG_DLC_TLM_JOINTS) + sg_can_frame_bits_worst(SG_DLC_TLM_FORCE) +
-        sg_can_frame_bits_worst(SG_DLC_TLM_TORQUE));
+  sg_nominal_traffic(sg_bus_bits_visit_, &b);
   return b;
 }
 
