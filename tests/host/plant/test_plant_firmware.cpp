@@ -205,6 +205,18 @@ static void firmware_drives_the_plant(void** /*state*/) {
   const std::string timing = "plant " + r["realtime"]["lag_us"].dump() + ", firmware sync-write period " +
                              r["timing"]["loop_period_us"]["all"].dump();
   if (getenv("SG_DEBUG")) fprintf(stderr, "%s\n", timing.c_str());
+  // A stall of the machine itself (the plant's own loop late by more than the 20 ms sensor
+  // silence bound: a hypervisor stopping a vCPU, measured up to 109 ms in CI) trips the timing
+  // faults whatever the chain does; such a run cannot test it and is counted as skipped, as
+  // the HIL re-runs one (hil/scenario.hpp, failed_through_timing). Any other fault fails.
+  constexpr unsigned kTimingFaults = SG_FAULT_FT_SILENT | SG_FAULT_SERVO_TIMEOUT | SG_FAULT_SERVO_COMM | SG_FAULT_LOOP_OVERRUN;
+  const double plant_lag_max_us = r["realtime"]["lag_us"].value("max", 0.0);
+  if (v.faults_seen != 0 && (v.faults_seen & ~kTimingFaults) == 0 && plant_lag_max_us > 20000.0) {
+    printf("SKIPPED: the machine stalled %.0f ms during the commands (the plant's own loop, beyond the 20 ms sensor bound): "
+           "timing faults 0x%x say nothing about the chain (%s)\n",
+           plant_lag_max_us / 1e3, v.faults_seen, timing.c_str());
+    skip();  // the children die with this process (PR_SET_PDEATHSIG)
+  }
   SG_ASSERT_TRUE_MSG(v.faults_seen == 0, "fault bits 0x%x during the commands (%s)", v.faults_seen, timing.c_str());
   assert_int_equal(v.last_status.mode, SG_MODE_GRASP);
   assert_true(std::find(v.modes_entered.begin(), v.modes_entered.end(), SG_MODE_APPROACH) != v.modes_entered.end());
