@@ -8,6 +8,7 @@
 // speed at 1e-5 m and the whole `softgrasp sim` process.
 // Usage: bench_sim_accuracy [SCENARIO] [RUNS]
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -62,5 +63,32 @@ int main(int argc, char** argv) {
                 r.stats.rejected, r.stats.events, (std::to_string(static_cast<long>(T / c)) + "x").c_str(), c / cb,
                 r.status == IntegrateStatus::kOk ? "" : " (stopped)");
   }
+  // Between the decades (2 and 5 per decade, one run each; not in the table above, which the
+  // convergence figure reads). The proposal scenario is mirror-symmetric about the object's
+  // y-z plane, so its two contacts slide the same distance; their difference is a second,
+  // reference-free check of the integration. A point is an outlier when its error exceeds
+  // its tolerance (an accuracy the decades keep by 10-100 x) or 20 x the error at the next
+  // tighter decade, and is above the reference's own spread (3 x its change at 10 x its
+  // tolerance).
+  std::printf("sim: between the decades (one run each): tolerance, error, error / tolerance, |slip0 - slip1| of the\n"
+              "  mirror-image contacts (the reference: %.2e m)\n",
+              ref.slip_m.size() == 2 ? std::fabs(ref.slip_m[0] - ref.slip_m[1]) : 0.0);
+  const double floor_m = 3.0 * (run_sim_scenario(sc, at(10 * kMinTolerance_m), T).p_W_m - ref.p_W_m).norm();
+  int outliers = 0, points = 0;
+  for (double decade : {1e-4, 1e-5, 1e-6, 1e-7, 1e-8}) {
+    const double bound = 20.0 * (run_sim_scenario(sc, at(decade), T).p_W_m - ref.p_W_m).norm();
+    for (double f : {2.0, 5.0}) {
+      const double tol = f * decade;
+      const SimRun r = run_sim_scenario(sc, at(tol), T);
+      const double err = (r.p_W_m - ref.p_W_m).norm();
+      const double asym = r.slip_m.size() == 2 ? std::fabs(r.slip_m[0] - r.slip_m[1]) : 0.0;
+      const bool out = (err > tol || err > bound) && err > floor_m;
+      outliers += out ? 1 : 0;
+      ++points;
+      std::printf("    between %-8.0e %-11.3e %-9.3f %-11.2e %s\n", tol, err, err / tol, asym, out ? "OUTLIER" : "");
+    }
+  }
+  std::printf("sim: %d of %d in-between tolerances are outliers (floor %.1e m)%s\n", outliers, points, floor_m,
+              outliers ? " (the touch-downs: docs/sim.md, \"Known defect\")" : "");
   return 0;
 }

@@ -52,6 +52,8 @@ SimRun run(const Scenario& sc, const IntegratorSettings& settings, double t_end_
   r.cpu_s = process_cpu_s() - c0;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
   r.p_W_m = object_state(sc.model, d).p_W_m;
+  for (size_t i = 0; i < sc.model.hand.fingers.size(); ++i)
+    r.slip_m.push_back(slip_distance_m(sc.model, d, static_cast<int>(i)));
   r.stats = d.stats;
   return r;
 }

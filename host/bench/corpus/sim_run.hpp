@@ -20,6 +20,7 @@ struct SimRun {
   Eigen::Vector3d p_W_m = Eigen::Vector3d::Zero();    ///< object centre at the end
   IntegratorStats stats;
   IntegrateStatus status = IntegrateStatus::kOk;
+  std::vector<double> slip_m;                         ///< per contact, the slip distance at the end
   long rows = 0;                                      ///< CSV rows made (sampled runs)
   size_t csv_bytes = 0;
 };
