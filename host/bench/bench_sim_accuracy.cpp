@@ -64,9 +64,10 @@ int main(int argc, char** argv) {
                 r.status == IntegrateStatus::kOk ? "" : " (stopped)");
   }
   // Between the decades (2 and 5 per decade, one run each; not in the table above, which the
-  // convergence figure reads). The proposal scenario is mirror-symmetric about the object's
-  // y-z plane, so its two contacts slide the same distance; their difference is a second,
-  // reference-free check of the integration. A point is an outlier when its error exceeds
+  // convergence figure reads): until the contact onset was integrated on its regular solution,
+  // 3 of these 10 ended 1.5-2.2e-4 m off. The proposal scenario is mirror-symmetric about the
+  // object's y-z plane, so its two contacts slide the same distance; their difference is a
+  // second, reference-free check of the integration. A point is an outlier when its error exceeds
   // its tolerance (an accuracy the decades keep by 10-100 x) or 20 x the error at the next
   // tighter decade, and is above the reference's own spread (3 x its change at 10 x its
   // tolerance).
@@ -89,6 +90,6 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("sim: %d of %d in-between tolerances are outliers (floor %.1e m)%s\n", outliers, points, floor_m,
-              outliers ? " (the touch-downs: docs/sim.md, \"Known defect\")" : "");
+              outliers ? " (the error no longer follows the tolerance: docs/sim.md, \"Accuracy\")" : "");
   return 0;
 }

@@ -120,6 +120,32 @@ void refresh_hertz(const Superquadric& shape, const ContactPair& pair, const Eig
 
 namespace {
 
+// The stick state's rate where a contact begins (cache.onset, u = 0 at the located touch-down and
+// delta within kOnsetDepth_m of 0). There z = k_t u / (mu P) is
+// 0/0, and the ODE is scale-free: on one Hertz geometry k_t / P ~ 1/delta (A.5, A.7), so with u
+// and delta both growing from 0 at the rates v_t and v_n the elastic state would sit at
+//   z_inf = (k_t delta / P) |v_t| / (mu v_n)
+// for any t > 0. The regular solution of the law from u = delta = 0 therefore starts at
+// min(z_inf, 1): it sticks (du/dt = v_t) when z_inf <= 1 and otherwise slides on the limit
+// surface from the first instant (du/dt = v_t / z_inf, |z| = 1 along the whole ray). Starting
+// the step with v_t regardless would put its later stages at z = z_inf > 1, outside the
+// surface the law keeps (the removal of the outward rate holds |z| where it is, it does not bring
+// it back), and round-off-sized states before a touch-down would pick either branch at random
+// (docs/sim.md, "Accuracy": mirror-image fingers that landed differently).
+// v_n <= 0 (a tip grazing, not pressing): no limit to grow into, z_inf = infinity, du/dt = 0.
+Eigen::Vector3d onset_stick_rate(const HertzModel& hertz, double G_star_Pa, double mu, const Eigen::Vector3d& v_t_B,
+                                 double ddelta_m_s) {
+  const double vt = v_t_B.norm();
+  if (!(vt > 0.0)) return Eigen::Vector3d::Zero();
+  if (!(ddelta_m_s > 0.0)) return Eigen::Vector3d::Zero();
+  // k_t delta / P is the same at every delta on this geometry: take it at 1 um.
+  constexpr double kProbe_m = 1e-6;
+  const double P = hertz_at_penetration(hertz, kProbe_m).P_N;
+  const double kt = walton_force_N(G_star_Pa, hertz.R_e_m, kProbe_m, 1.0);
+  const double z_inf = kt * kProbe_m / P * vt / (mu * ddelta_m_s);
+  return z_inf > 1.0 ? Eigen::Vector3d(v_t_B / z_inf) : v_t_B;
+}
+
 // Everything after the closest point (shared by the superquadric and the Surface queries).
 void contact_response(const ContactPair& pair, const ContactParams& params, const RigidBodyState& obj,
                       const Eigen::Matrix3d& R0, const TipMotion& tip, const Eigen::Vector3d& u_B, double theta,
@@ -145,18 +171,23 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
   const Eigen::Vector3d v_t_B = R0.transpose() * v_t;
   const double w_n = (tip.w_W_rad_s - obj.w_W_rad_s).dot(n_in);
   out.active = true;
-  if (!(delta > 0.0)) {
-    // The step that starts at a located touch-down (cache.onset, simulator.cpp): the stick
-    // states start from 0 with their rates at delta = 0+ (no force yet, nothing to slide
-    // against), so that its stages see the contact as it begins (u and delta both grow from 0,
-    // their ratio z the right-hand side's) and not as absent.
-    out.du_B_m_s = v_t_B;
-    out.dtheta_rad_s = w_n;
-    return;
-  }
   if (!cache.hertz_valid) {
     if (shape) refresh_hertz(*shape, pair, cp.p_B_m, cache);
     else refresh_hertz(*surface, pair, cp.p_B_m, cache);
+  }
+  const double mu = pair.mu >= 0.0 ? pair.mu : params.mu;
+  // The contact's onset (cache.onset: from its located touch-down to the end of the first step
+  // that leaves |delta| < kOnsetDepth_m): the regular solution's rate (onset_stick_rate) in place
+  // of the law, whose z = u / delta is a ratio of round-offs where the step starts.
+  const bool at_onset = cache.onset && mu > 0.0;
+  if (!(delta > 0.0)) {
+    // The step that starts at a located touch-down (cache.onset, simulator.cpp): the stick
+    // states start from 0 with their rates at delta = 0+ (no force yet), so that its stages see
+    // the contact as it begins (u and delta both grow from 0, their ratio z the right-hand
+    // side's) and not as absent.
+    out.du_B_m_s = at_onset ? onset_stick_rate(cache.hertz, pair.G_star_Pa, mu, v_t_B, ddelta) : v_t_B;
+    out.dtheta_rad_s = w_n;
+    return;
   }
 
   // Normal: A.5 (exact elliptical Hertz) plus the A.4 viscous term.
@@ -172,7 +203,6 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
   // twist): the trial forces of the elastic states, then the combined limit surface.
   const Eigen::Vector3d u_t_B = u_B - u_B.dot(n_in_B) * n_in_B;
   const Eigen::Vector3d u_t = R0 * u_t_B;
-  const double mu = pair.mu >= 0.0 ? pair.mu : params.mu;
   double T_tip = 0.0;
   out.du_B_m_s.setZero();
   out.dtheta_rad_s = w_n;
@@ -220,9 +250,9 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
     const double cone = mu * hs.P_N, T_cone = out.T_max_Nm;
     const double za = cone > 0.0 ? kt / cone : 0.0, zb = T_cone > 0.0 ? k_tor / T_cone : 0.0;
     const double z2a = za * za * u_t_B.squaredNorm(), z2b = zb * zb * theta * theta, z2 = z2a + z2b;
-    Eigen::Vector3d du = v_t_B;
+    Eigen::Vector3d du = at_onset ? onset_stick_rate(cache.hertz, pair.G_star_Pa, mu, v_t_B, ddelta) : v_t_B;
     double dth = w_n;
-    if (z2 > 0.0) {
+    if (z2 > 0.0 && !at_onset) {
       const double r = std::min(1.0, std::sqrt(z2));
       const double r2 = r * r, r4 = r2 * r2, r8 = r4 * r4, wgt = r8 * r8;
       // The surface itself moves with the normal load: on one Hertz geometry k_t ~ delta^(1/2)
@@ -239,7 +269,8 @@ void contact_response(const ContactPair& pair, const ContactParams& params, cons
       dth -= wgt * lambda * theta;
       out.slip_rate_m_s = wgt * lambda * u_t_B.norm();
     }
-    if (out.slipping && u_t_B.squaredNorm() == 0.0) out.slip_rate_m_s = v_t_B.norm();
+    if (at_onset) out.slip_rate_m_s = (v_t_B - du).norm();  // the part of the travel not stored
+    else if (out.slipping && u_t_B.squaredNorm() == 0.0) out.slip_rate_m_s = v_t_B.norm();
     out.du_B_m_s = du;
     out.dtheta_rad_s = dth;
   }

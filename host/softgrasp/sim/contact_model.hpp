@@ -87,14 +87,22 @@ struct ContactCache {
   Eigen::Vector3d hertz_point_B = Eigen::Vector3d::Zero();  ///< where the cached curvature was taken
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();             ///< last closest point's surface coordinates
   bool uv_valid = false;                                    ///< uv may seed the tracking of the next query
-  /// Set at a located touch-down (the simulator's contact events) for the step that starts
-  /// there: the contact counts as begun at delta = 0 (its stick states move with the tangential
-  /// velocity), cleared after that step.
+  /// Set at a located touch-down (the simulator's contact events): the contact counts as begun
+  /// at delta = 0 (its stick states move on the onset's regular solution). Cleared after the
+  /// first accepted step that ends with |delta| >= kOnsetDepth_m (deeper: the law takes over;
+  /// apart: the contact is released).
   bool onset = false;
   /// Touched down (an event) and not yet seen apart at an accepted step: no second touch-down
   /// event meanwhile (a penetration that starts at 0 +- round-off would otherwise rise twice).
   bool begun = false;
 };
+
+/// How deep a begun contact's onset lasts (cache.onset): while |delta| stays below it the stick
+/// state follows the onset's regular solution (contact_model.cpp, onset_stick_rate) instead of
+/// the law, whose z = k_t u / (mu P) ~ u / delta is a ratio of round-offs there (the located
+/// touch-down ends within ~1e-17 m of delta = 0). 1e-12 m: 1e5 x round-off, 1e-6 of a typical
+/// penetration (~1e-4 m), where the contact's forces are ~1e-9 of their loaded value.
+constexpr double kOnsetDepth_m = 1e-12;
 
 /// Kinematic input: the tip centre's pose and velocity, world frame.
 struct TipMotion {

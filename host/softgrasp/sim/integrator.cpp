@@ -283,7 +283,8 @@ IntegrateStatus integrate(OdeSystem& sys, double& t, Eigen::VectorXd& y, double 
       if (projected) ws.g_valid = false;
     }
     if (j >= 0) {
-      ws.h = h = h_next;  // the step the error allowed, not the shortened one
+      // The step the error allowed, not the shortened one (unless the system bounds it).
+      ws.h = h = std::min(h_next, sys.step_cap_after_events_s());
     } else {
       if (!last) ws.h = h_next;
       h = last ? std::min(s.h_max_s, ws.h) : h_next;

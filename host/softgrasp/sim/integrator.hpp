@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 
 namespace softgrasp {
 
@@ -46,6 +47,10 @@ class OdeSystem {
   /// The discrete change at a located rising root of g_j (from g < 0 to g >= 0 inside a step),
   /// called after that step's post_step (y may change).
   virtual void apply_event(int /*j*/, double /*t*/, Eigen::VectorXd& /*y*/) {}
+  /// The longest step to take right after located events (the adaptive integrator then grows
+  /// it by its usual factors): a system whose right-hand side begins a regime there that the
+  /// error estimate cannot judge from its first stage (the simulator's contact onset) bounds it.
+  virtual double step_cap_after_events_s() { return std::numeric_limits<double>::infinity(); }
 };
 
 enum class IntegratorMethod { kDormandPrince45, kRk4Fixed };

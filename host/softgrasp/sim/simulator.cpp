@@ -200,7 +200,11 @@ void eval_rhs(const SimModel& m, SimData& d, double t, const Eigen::VectorXd& y,
   }
 }
 
-constexpr double kHertzRefresh_m = 1e-4;  // re-take the curvature when the contact moved this far
+constexpr double kHertzRefresh_m = 1e-4;
+// The first step of a contact's onset: short against the motion (ms) so that the onset law's
+// assumption (the tip's approach velocity constant over the step) holds to ~1e-3, long against
+// kOnsetDepth_m / v_n (~1e-11 s at 0.1 m/s) so that the onset ends with that step.
+constexpr double kOnsetStep_s = 1e-6;  // re-take the curvature when the contact moved this far
 
 class SimOde final : public OdeSystem {
  public:
@@ -227,13 +231,32 @@ class SimOde final : public OdeSystem {
   void apply_event(int j, double t, Eigen::VectorXd& y) override {
     const int kc = d_.controller->event_count();
     if (j >= kc) {
-      d_.caches.at(static_cast<size_t>(j - kc)).onset = true;
-      d_.caches.at(static_cast<size_t>(j - kc)).begun = true;
+      const size_t i = static_cast<size_t>(j - kc);
+      d_.caches.at(i).onset = true;
+      d_.caches.at(i).begun = true;
+      // The contact begins here, from rest: its stick state and twist start at exactly 0. The
+      // steps that locate a touch-down end within round-off of it, where the tip may already
+      // be active by 1e-17 m and have gathered a stick state of the same size; the slip law is
+      // scale-free at the onset (z = k_t u / (mu P) ~ u / delta, contact_model.cpp), so the
+      // ratio of those two round-offs, not the approach velocities, would set whether the
+      // contact sticks or slides as it loads (measured: 1.6e-4 m of end-point error at
+      // tolerances between the ones the accuracy test used, and mirror-image fingers that
+      // landed differently).
+      y.segment<3>(m_.c_offset[i]).setZero();
+      y[m_.c_offset[i] + 4] = 0.0;
       last_t_ = std::numeric_limits<double>::quiet_NaN();  // the evaluation changes with the flag
       return;
     }
     evaluate_at(t, y);
     d_.controller->on_event(j, d_.ctl_in);
+  }
+  // After a touch-down the contact's onset law (contact_model.cpp, onset_stick_rate) holds for
+  // the next step, which the error estimate cannot judge against the law it stands in for:
+  // keep that step short (kOnsetStep_s), then the step size grows by the controller's factors.
+  double step_cap_after_events_s() override {
+    for (const ContactCache& c : d_.caches)
+      if (c.onset) return kOnsetStep_s;
+    return std::numeric_limits<double>::infinity();
   }
   // A switch condition that already holds where an integration starts (a finger engaged from
   // the start) fires there.
@@ -251,10 +274,6 @@ class SimOde final : public OdeSystem {
   // plane, contacts seen apart released, the Hertz curvature re-taken; diagnostics.
   bool post_step(double t, Eigen::VectorXd& y) override {
     bool changed = false;
-    for (ContactCache& c : d_.caches) {  // the step after a touch-down is done
-      if (c.onset) last_t_ = std::numeric_limits<double>::quiet_NaN();
-      c.onset = false;
-    }
     const double qn = y.segment<4>(3).norm();
     if (std::fabs(qn - 1.0) > 1e-9) {
       y.segment<4>(3) /= qn;
@@ -265,6 +284,23 @@ class SimOde final : public OdeSystem {
     // evaluate again only then (and always after an RK4 step, whose last stage is elsewhere).
     if (changed) last_t_ = std::numeric_limits<double>::quiet_NaN();
     evaluate_at(t, y);
+    // A touch-down's onset ends once the contact is kOnsetDepth_m deep (the law takes over) or
+    // as far apart (released below); within it, a round-off either side of delta = 0 (the
+    // located step, or a second touch-down located a round-off later) neither releases the
+    // contact nor hands a 0/0 z to the law.
+    bool onset_ended = false;
+    for (size_t i = 0; i < d_.caches.size(); ++i) {
+      ContactCache& c = d_.caches[i];
+      if (c.onset && std::fabs(d_.contacts[i].delta_n_m) >= kOnsetDepth_m) {
+        c.onset = false;
+        onset_ended = true;
+      }
+    }
+    if (onset_ended) {
+      last_t_ = std::numeric_limits<double>::quiet_NaN();
+      evaluate_at(t, y);
+      changed = true;  // the right-hand side changed with the flags: no FSAL
+    }
     const RigidBodyState obj = unpack_rigid_body(y.data());
     const Eigen::Matrix3d R0 = obj.q_WB.toRotationMatrix();
     for (size_t i = 0; i < m_.hand.fingers.size(); ++i) {

@@ -22,14 +22,23 @@ const Scenario& proposal() {
   return sc;
 }
 
-Eigen::Vector3d end_point(const IntegratorSettings& s, IntegratorStats* stats = nullptr) {
+struct EndState {
+  Eigen::Vector3d p_W_m;
+  double slip0_m = 0, slip1_m = 0;  // the two contacts' slip distances
+};
+
+EndState run_to_end(const IntegratorSettings& s, IntegratorStats* stats = nullptr) {
   const Scenario& sc = proposal();
   SimData d = make_sim_data(sc.model, std::make_shared<GripController>(sc.grip));
   d.settings = s;
   set_state(sc.model, d, sc.initial_object, sc.q0, sc.qd0);
   assert_true(advance_to(sc.model, d, kT_s) == IntegrateStatus::kOk);
   if (stats) *stats = d.stats;
-  return object_state(sc.model, d).p_W_m;
+  return {object_state(sc.model, d).p_W_m, slip_distance_m(sc.model, d, 0), slip_distance_m(sc.model, d, 1)};
+}
+
+Eigen::Vector3d end_point(const IntegratorSettings& s, IntegratorStats* stats = nullptr) {
+  return run_to_end(s, stats).p_W_m;
 }
 
 }  // namespace
@@ -81,11 +90,37 @@ static void error_falls_with_the_tolerance(void**) {
   assert_true(err[0] < 1e-3 && err[1] < 1e-4);
 }
 
+// Between the decades too, and symmetric: the scenario is a mirror image about the object's
+// y-z plane (the fingers along +-x, the object on the plane), so both contacts slide the same
+// distance and the object stays on x = 0, at any tolerance. Until the contact onset was
+// integrated on its regular solution (contact_model.cpp, onset_stick_rate) the fingers, which
+// touch down within 1e-12 s of each other, landed on different branches of the onset at some
+// tolerances (2e-6, 5e-6, 5e-7 m among them): one stuck outside its limit surface, the other slid,
+// their slips differed by 10-20 % and the end point by 1.5-2.2e-4 m.
+static void mirror_image_contacts_slide_alike_at_any_tolerance(void**) {
+  const SimModel& m = proposal().model;
+  const Eigen::Vector3d ref = end_point(tolerance_settings(m, kMinTolerance_m));
+  for (double tol : {5e-4, 2e-5, 5e-6, 2e-6, 5e-7, 2e-7}) {
+    const EndState e = run_to_end(tolerance_settings(m, tol));
+    const double slip = std::max(e.slip0_m, e.slip1_m);
+    std::printf("tolerance %.0e m: slips %.6e, %.6e m, x %.2e m, end-point error %.3e m\n", tol, e.slip0_m, e.slip1_m,
+                e.p_W_m.x(), (e.p_W_m - ref).norm());
+    assert_true(slip > 1e-4);  // the contacts did slide (the bouncing first touch)
+    SG_ASSERT_TRUE_MSG(std::fabs(e.slip0_m - e.slip1_m) <= 1e-3 * slip, "tolerance %g m: slips %.6e and %.6e m", tol,
+                       e.slip0_m, e.slip1_m);
+    SG_ASSERT_TRUE_MSG(std::fabs(e.p_W_m.x()) <= 1e-3 * tol + 1e-9, "tolerance %g m: object off the mirror plane by %.3e m",
+                       tol, e.p_W_m.x());
+    SG_ASSERT_TRUE_MSG((e.p_W_m - ref).norm() < tol, "tolerance %g m: end-point error %.3e m", tol,
+                       (e.p_W_m - ref).norm());
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(bad_tolerances_are_named),
       cmocka_unit_test(settings_scale_with_the_tolerance),
       cmocka_unit_test(error_falls_with_the_tolerance),
+      cmocka_unit_test(mirror_image_contacts_slide_alike_at_any_tolerance),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

@@ -190,6 +190,45 @@ static void stick_states_stop_growing_on_the_surface(void**) {
   SG_ASSERT_NEAR(in.slip_rate_m_s, 0.0, 0);
 }
 
+static void onset_starts_on_the_regular_solution(void**) {
+  // A touch-down with the tip pressing at v_n and sliding at v_t. On one Hertz geometry
+  // k_t / P = 4 G* / (E* delta) (A.7 over A.5, circular contact), so with u and delta both
+  // growing from 0 the elastic state would sit at z_inf = 4 G* v_t / (E* mu v_n): above 1 the
+  // contact slides from the first instant, its stick state growing at v_t / z_inf and |z| = 1.
+  Fixture f;
+  f.params.mu = 0.5;
+  const double vn = 0.08;
+  const double v_z1 = f.params.mu * vn * f.E_star / (4.0 * f.G_star);  // the v_t of z_inf = 1
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  for (double delta : {0.0, 1e-13}) {  // at the located touch-down, and a round-off deeper
+    f.cache = ContactCache{};
+    f.cache.onset = true;
+    const ContactEval c = f.eval(delta, zero, Eigen::Vector3d(2.0 * v_z1, 0, -vn));  // z_inf = 2
+    assert_true(c.active);
+    SG_ASSERT_REL(c.du_B_m_s.x(), v_z1, 1e-9);
+    SG_ASSERT_NEAR(c.du_B_m_s.tail<2>().norm(), 0.0, 1e-12 * v_z1);
+    SG_ASSERT_REL(c.slip_rate_m_s, v_z1, 1e-9);  // the other half of the travel slides
+    // Below z_inf = 1 it sticks: the whole travel is stored.
+    f.cache = ContactCache{};
+    f.cache.onset = true;
+    const ContactEval s = f.eval(delta, zero, Eigen::Vector3d(0.5 * v_z1, 0, -vn));
+    SG_ASSERT_REL(s.du_B_m_s.x(), 0.5 * v_z1, 1e-9);
+    SG_ASSERT_NEAR(s.slip_rate_m_s, 0.0, 1e-12 * v_z1);
+  }
+  // Where the onset leaves it, the law finds the state on its limit surface and keeps it there:
+  // at delta = v_n t and u = v_z1 t, z = k_t u / (mu P) = 1 and du/dt = v_z1 again.
+  const double t = 1e-3, d = vn * t;
+  f.cache = ContactCache{};
+  const ContactEval c = f.eval(d, Eigen::Vector3d(v_z1 * t, 0, 0), Eigen::Vector3d(2.0 * v_z1, 0, -vn));
+  const double kt = 16.0 / 3.0 * f.G_star * std::sqrt(f.R * d);
+  SG_ASSERT_REL(kt * v_z1 * t / (f.params.mu * f.hertz(d)), 1.0, 1e-9);
+  SG_ASSERT_REL(c.du_B_m_s.x(), v_z1, 1e-6);
+  // A tip that grazes without pressing (v_n = 0) has no limit to grow into: nothing is stored.
+  f.cache = ContactCache{};
+  f.cache.onset = true;
+  SG_ASSERT_NEAR(f.eval(0.0, zero, Eigen::Vector3d(v_z1, 0, 0)).du_B_m_s.norm(), 0.0, 0);
+}
+
 static void two_rigid_bodies_are_rejected(void**) {
   bool threw = false;
   try { (void)make_contact_pair(rigid_material(), rigid_material(), 0.01); } catch (const std::invalid_argument&) { threw = true; }
@@ -305,6 +344,7 @@ int main(void) {
       cmocka_unit_test(torsion_is_a18),
       cmocka_unit_test(friction_is_the_combined_limit_surface),
       cmocka_unit_test(stick_states_stop_growing_on_the_surface),
+      cmocka_unit_test(onset_starts_on_the_regular_solution),
       cmocka_unit_test(two_rigid_bodies_are_rejected),
       cmocka_unit_test(superquadric_surface_is_the_superquadric_path),
       cmocka_unit_test(composite_sphere_matches_hertz),

@@ -2,6 +2,8 @@
 // dense output.
 #include "sg_test.hpp"
 
+#include <limits>
+
 #include "softgrasp/sim/integrator.hpp"
 
 using namespace softgrasp;
@@ -79,6 +81,13 @@ namespace {
 // x(1) = 0.3 + 2 (1 - 0.3) = 1.7, the switch at t = 0.3.
 struct Switch final : OdeSystem {
   double rate = 1.0, switched_at = -1.0;
+  double cap_after_s = std::numeric_limits<double>::infinity();  ///< step_cap_after_events_s
+  double first_step_after_s = -1.0;                              ///< the first accepted step after the switch
+  double step_cap_after_events_s() override { return cap_after_s; }
+  bool post_step(double t, Eigen::VectorXd&) override {
+    if (switched_at >= 0.0 && first_step_after_s < 0.0 && t > switched_at) first_step_after_s = t - switched_at;
+    return false;
+  }
   void rhs(double, const Eigen::VectorXd&, Eigen::VectorXd& dy) override {
     dy.resize(1);
     dy[0] = rate;
@@ -120,6 +129,27 @@ static void events_are_located_inside_the_step(void**) {
   expect_located_switch(s);
 }
 
+// A system may bound the step after its events (the simulator's contact onset): the first
+// step after the switch is at most that long, and the result is as exact as without it.
+static void the_step_after_an_event_keeps_the_systems_cap(void**) {
+  IntegratorSettings s;
+  s.h_init_s = 0.25;
+  s.h_max_s = 0.25;
+  Switch free, capped;
+  capped.cap_after_s = 1e-4;
+  for (Switch* sys : {&free, &capped}) {
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(1);
+    double t = 0;
+    IntegratorWorkspace ws;
+    IntegratorStats st;
+    assert_true(integrate(*sys, t, y, 1.0, s, ws, st) == IntegrateStatus::kOk);
+    SG_ASSERT_NEAR(y[0], 1.7, 1e-9);
+  }
+  assert_true(free.first_step_after_s > 1e-2);  // without a cap: the step the error allowed
+  SG_ASSERT_TRUE_MSG(capped.first_step_after_s <= 1e-4 * (1 + 1e-9), "first step after the event %.3e s",
+                     capped.first_step_after_s);
+}
+
 // Dense output: samples every 0.01 s from steps of up to 0.5 s, against cos(w t); the step count
 // is the one without sampling (sampling does not shorten the steps) and below half the samples'.
 static void dense_output_samples_without_shortening_steps(void**) {
@@ -147,6 +177,7 @@ int main(void) {
       cmocka_unit_test(rk4_is_fourth_order),
       cmocka_unit_test(stops_exactly_at_the_end_time),
       cmocka_unit_test(events_are_located_inside_the_step),
+      cmocka_unit_test(the_step_after_an_event_keeps_the_systems_cap),
       cmocka_unit_test(dense_output_samples_without_shortening_steps),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
