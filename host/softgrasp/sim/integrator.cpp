@@ -18,7 +18,7 @@ const char* to_string(IntegrateStatus s) {
 void IntegratorWorkspace::resize(Eigen::Index n) {
   if (y_stage.size() == n) return;
   for (auto& v : k) v.resize(n);
-  for (Eigen::VectorXd* v : {&y_stage, &y_new, &err, &f_new, &y_interp}) v->resize(n);
+  for (Eigen::VectorXd* v : {&y_stage, &y_new, &err, &f_new, &y_interp, &dense_e}) v->resize(n);
   fsal_valid = false;
   g_valid = false;
 }
@@ -45,6 +45,17 @@ constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247, a
 constexpr double b1 = 35.0 / 384, b3 = 500.0 / 1113, b4 = 125.0 / 192, b5 = -2187.0 / 6784, b6 = 11.0 / 84;
 constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920, e5 = -17253.0 / 339200,
                  e6 = 22.0 / 525, e7 = -1.0 / 40;
+
+// Shampine's (1986) fourth-order continuous extension of the pair, as in Hairer's DOPRI5
+// (HNW II.6, Table 6.1's method with its dense output): with the step's own stages, no further
+// evaluation,
+//   u(theta) = y0 + theta (D + (1 - theta) (B + theta (C + (1 - theta) E))),
+//   D = y1 - y0,  B = h k1 - D,  C = D - h k7 - B,  E = h (d1 k1 + d3 k3 + d4 k4 + d5 k5 + d6 k6 + d7 k7).
+// Without E it is the cubic Hermite interpolant (HNW eq. 6.7); E lifts its local error from
+// O(h^4) to O(h^5), which is what locating an event or sampling inside a long step needs.
+constexpr double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+                 d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+                 d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
 
 // One Dormand-Prince step of size h from (t, y) with k[0] = f(t, y): ws.y_new and
 // k[6] = f(t + h, y_new) (FSAL). Returns the RMS of the scaled error (HNW II.4, eq. 4.11).
@@ -76,6 +87,23 @@ double dp5_step(OdeSystem& sys, double t, const Eigen::VectorXd& y, double h, co
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+// E of the continuous extension above for the step just taken (its stages in ws.k), into ws.dense_e.
+void dense_extension(double h, IntegratorWorkspace& ws) {
+  const auto& k = ws.k;
+  ws.dense_e = h * (d1 * k[0] + d3 * k[2] + d4 * k[3] + d5 * k[4] + d6 * k[5] + d7 * k[6]);
+}
+
+// The state at t0 + theta h on the step's interpolant: the cubic Hermite one, plus Shampine's
+// fourth-order term when e (dense_extension) is given (Dormand-Prince steps; RK4's are cubic).
+void interpolate(const Eigen::VectorXd& y0, const Eigen::VectorXd& f0, const Eigen::VectorXd& y1,
+                 const Eigen::VectorXd& f1, double h, double th, const Eigen::VectorXd* e, Eigen::VectorXd& out) {
+  hermite_interpolate(y0, f0, y1, f1, h, th, out);
+  if (e) {
+    const double s = th * (1.0 - th);
+    out += (s * s) * *e;
+  }
+}
+
 // Classical RK4 from (t, y): ws.y_new; k[0] = f(t, y).
 void rk4_step(OdeSystem& sys, double t, const Eigen::VectorXd& y, double h, IntegratorWorkspace& ws,
               IntegratorStats& st) {
@@ -104,12 +132,13 @@ int first_crossing(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 // switches, e.g. two mirror-symmetric fingers touching at once, stay simultaneous), and in j the
 // first of them.
 double locate_event(OdeSystem& sys, double t0, double h, const Eigen::VectorXd& y0, const Eigen::VectorXd& f0,
-                    const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, IntegratorWorkspace& ws, int& j) {
+                    const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, const Eigen::VectorXd* e,
+                    IntegratorWorkspace& ws, int& j) {
   double lo = 0.0, hi = 1.0;
   j = first_crossing(ws.g_old, ws.g_new);
   for (int it = 0; it < 45 && hi - lo > 1e-13; ++it) {
     const double mid = 0.5 * (lo + hi);
-    hermite_interpolate(y0, f0, y1, f1, h, mid, ws.y_interp);
+    interpolate(y0, f0, y1, f1, h, mid, e, ws.y_interp);
     sys.event_values(t0 + mid * h, ws.y_interp, ws.g_try.data());
     const int jc = first_crossing(ws.g_old, ws.g_try);
     if (jc >= 0) {
@@ -143,12 +172,13 @@ void fire_events(OdeSystem& sys, double t, Eigen::VectorXd& y, IntegratorWorkspa
 }
 
 void deliver_samples(DenseSampler* sp, double t0, double h, const Eigen::VectorXd& y0, const Eigen::VectorXd& f0,
-                     const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, IntegratorWorkspace& ws) {
+                     const Eigen::VectorXd& y1, const Eigen::VectorXd& f1, const Eigen::VectorXd* e,
+                     IntegratorWorkspace& ws) {
   if (!sp || !sp->sample) return;
   const double t1 = t0 + h, eps = 1e-12 * std::max(1.0, std::fabs(t1));
   for (double ts = sp->next_t_s(); ts <= t1 + eps; ts = sp->next_t_s()) {
     const double th = std::clamp((ts - t0) / h, 0.0, 1.0);
-    hermite_interpolate(y0, f0, y1, f1, h, th, ws.y_interp);
+    interpolate(y0, f0, y1, f1, h, th, e, ws.y_interp);
     sp->sample(ts, ws.y_interp);
     ++sp->delivered;
   }
@@ -190,14 +220,14 @@ IntegrateStatus rk4(OdeSystem& sys, double& t, Eigen::VectorXd& y, double t_end,
       if (first_crossing(ws.g_old, ws.g_new) >= 0) {
         sys.rhs(t + h, ws.y_new, ws.f_new);
         ++st.rhs_evals;
-        h *= locate_event(sys, t, h, y, k[0], ws.y_new, ws.f_new, ws, j);
+        h *= locate_event(sys, t, h, y, k[0], ws.y_new, ws.f_new, nullptr, ws, j);
         rk4_step(sys, t, y, h, ws, st);  // redo to the located time
       }
     }
     if (sample_due(sp, t + h)) {
       sys.rhs(t + h, ws.y_new, ws.f_new);
       ++st.rhs_evals;
-      deliver_samples(sp, t, h, y, k[0], ws.y_new, ws.f_new, ws);
+      deliver_samples(sp, t, h, y, k[0], ws.y_new, ws.f_new, nullptr, ws);
     }
     y.swap(ws.y_new);
     t = (j < 0 && h == t_end - t) ? t_end : t + h;
@@ -261,12 +291,16 @@ IntegrateStatus integrate(OdeSystem& sys, double& t, Eigen::VectorXd& y, double 
     if (armed) {
       sys.event_values(t + h, ws.y_new, ws.g_new.data());
       if (first_crossing(ws.g_old, ws.g_new) >= 0) {
-        h *= locate_event(sys, t, h, y, k[0], ws.y_new, k[6], ws, j);
+        dense_extension(h, ws);
+        h *= locate_event(sys, t, h, y, k[0], ws.y_new, k[6], &ws.dense_e, ws, j);
         dp5_step(sys, t, y, h, s, ws, st);  // redo to the located time (shorter: within the tolerance)
         last = false;
       }
     }
-    deliver_samples(sp, t, h, y, k[0], ws.y_new, k[6], ws);
+    if (sample_due(sp, t + h)) {
+      dense_extension(h, ws);
+      deliver_samples(sp, t, h, y, k[0], ws.y_new, k[6], &ws.dense_e, ws);
+    }
     t = last ? t_end : t + h;
     y.swap(ws.y_new);
     std::swap(k[0], k[6]);  // FSAL

@@ -15,13 +15,15 @@
 // Events (HNW II.6, "discontinuous equations"): a system may declare switching functions
 // g_j(t, y) whose sign change is a discrete change of the right-hand side (the controller's
 // contact latch). After each accepted step the integrator compares their signs at both ends; on
-// a change it finds the earliest root on the step's cubic Hermite interpolant (HNW II.6 eq. 6.7)
+// a change it finds the earliest root on the step's interpolant (below; HNW II.6)
 // by bisection, redoes the step to that time, and calls apply_event there: the switch happens
 // at the located time, not at whichever stage crossed it, so its error is the integrator's
 // error, not O(step).
 //
-// Dense output: a sampler gets the state at given times from the same interpolant (third order,
-// local error O(h^4)), so output sampling does not shorten the steps.
+// Dense output: a sampler gets the state at given times from the same interpolant, so output
+// sampling does not shorten the steps. For Dormand-Prince steps the interpolant is Shampine's
+// fourth-order continuous extension (local error O(h^5), from the step's own stages; HNW II.6),
+// for RK4 steps the cubic Hermite one (O(h^4)); events are located on it too.
 //
 // Between steps the system may project its state (unit quaternion); the next step then
 // re-evaluates its first stage (FSAL is dropped).
@@ -81,6 +83,7 @@ struct IntegratorStats {
 /// Stage vectors and the step size carried from one call to the next.
 struct IntegratorWorkspace {
   Eigen::VectorXd k[7], y_stage, y_new, err, f_new, y_interp;
+  Eigen::VectorXd dense_e;  ///< the fourth-order term of the step's continuous extension
   Eigen::VectorXd g_old, g_new, g_try;  ///< switching function values
   double h = 0;
   bool fsal_valid = false;

@@ -171,6 +171,32 @@ static void dense_output_samples_without_shortening_steps(void**) {
   SG_ASSERT_TRUE_MSG(st.accepted < sp.delivered / 2, "%ld steps for %ld samples", st.accepted, sp.delivered);
 }
 
+// The Dormand-Prince interpolant is fourth order (Shampine's extension): inside one step from
+// the exact start, its error at mid-step falls ~2^5 = 32 x when the step halves, where the
+// cubic Hermite interpolant's would fall 2^4 = 16 x (local errors O(h^5) and O(h^4)).
+static void dense_output_is_fourth_order(void**) {
+  auto mid_step_error = [](double h) {
+    IntegratorSettings s;
+    s.h_init_s = s.h_max_s = h;
+    s.rtol = 1.0;  // never rejected: every step is h
+    s.atol = Eigen::VectorXd::Constant(2, 1.0);
+    DenseSampler sp;
+    sp.dt_s = 0.5 * h;
+    double err = -1.0;
+    const double w = Oscillator{}.w;
+    sp.sample = [&](double ts, const Eigen::VectorXd& ys) {
+      if (err < 0.0) err = std::fabs(ys[0] - std::cos(w * ts));
+    };
+    IntegratorStats st;
+    (void)oscillate(s, h, st, &sp);
+    return err;
+  };
+  const double e1 = mid_step_error(0.1), e2 = mid_step_error(0.05), e3 = mid_step_error(0.025);
+  std::printf("mid-step error: %.3e, %.3e, %.3e (ratios %.1f, %.1f)\n", e1, e2, e3, e1 / e2, e2 / e3);
+  SG_ASSERT_TRUE_MSG(e1 / e2 > 24.0 && e2 / e3 > 24.0, "ratios %.1f and %.1f: not fifth-order local errors", e1 / e2,
+                     e2 / e3);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(adaptive_meets_its_tolerance),
@@ -179,6 +205,7 @@ int main(void) {
       cmocka_unit_test(events_are_located_inside_the_step),
       cmocka_unit_test(the_step_after_an_event_keeps_the_systems_cap),
       cmocka_unit_test(dense_output_samples_without_shortening_steps),
+      cmocka_unit_test(dense_output_is_fourth_order),
   };
   return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
