@@ -9,9 +9,10 @@
 // contact stick states 1e-4 x, the slip distance and twist 1e-2 x (what the end point is
 // sensitive to: the stick states carry the tangential forces and the slip at touch-down).
 // What it buys is measured, not assumed (bench_sim_accuracy, README "softgrasp sim"): on the
-// proposal scenario the end-point error against a converged reference is a few percent of the
-// tolerance at 1e-3-1e-4 m (18 um and 1.1 um at 2 s; 26 and 2.3 um at 5 s) and falls with it
-// (test_accuracy: >= 5 x for 10 x), down to a floor of ~0.1-0.2 um (the reference's own spread).
+// proposal scenario the end-point error against a converged reference is 0.5-4 % of the
+// tolerance from 1e-3 to 1e-5 m (13 um and 0.58 um at 2 s; 26 and 1.7 um at 5 s at 1e-3 and
+// 1e-4 m), between the decades as well, and falls with it (test_accuracy: >= 5 x for 10 x), down
+// to a floor of a few 1e-8 m (the reference's own spread; docs/sim.md, "Accuracy").
 //
 // The tolerance is validated here (the CLI and the scenario reader report the field).
 

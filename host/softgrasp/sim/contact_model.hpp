@@ -45,7 +45,9 @@
 // (z_a ~ 1/delta, z_b ~ delta^(-1/2) on one Hertz geometry), so |z| <= 1 holds in the ODE and no
 // projection after the step is needed (issue 22: the error estimate covers the law). The
 // tangential sliding distance is integrated as the slip. A touch-down is a located event of the
-// simulator (cache.onset): the stick states start there from 0, where z is 0/0. (Until issue 15 the two limits were
+// simulator (cache.onset): the stick states start there from 0, where z is 0/0, and follow the
+// law's regular solution from u = delta = 0 (stick if z_inf = (k_t delta / P)|v_t| / (mu v_n) <= 1,
+// else slide on the surface from the first instant) until the contact is kOnsetDepth_m deep. (Until issue 15 the two limits were
 // separate, |f_t| <= mu f_n and |T| <= T_max each: a contact near both limits held more than
 // the combined surface allows.)
 
