@@ -430,7 +430,8 @@ int main(int argc, char** argv) {
   }
   // The last line is always `hil: N passed, M failed`.
   if (summary) {
-    for (const ScenarioResult& r : results) out(hil_summary(r) + "  plots: " + r.dir + "/{forces,object,timeline}.png\n");
+    for (const ScenarioResult& r : results)
+      out(hil_summary(r) + (no_plots ? std::string() : "  plots: " + r.dir + "/{forces,object,timeline}.png") + "\n");
     out("hil: " + std::to_string(static_cast<int>(results.size()) - failed) + " passed, " + std::to_string(failed) + " failed\n");
   } else {
     out(table);

@@ -1,5 +1,6 @@
 #include "softgrasp/comm/lcm_util.hpp"
 
+#include <poll.h>
 #include <time.h>
 
 #include "softgrasp/comm/channels.hpp"
@@ -14,6 +15,17 @@ static int64_t clock_us(clockid_t id) {
 }
 int64_t utime_now() { return clock_us(CLOCK_REALTIME); }
 int64_t monotonic_us() { return clock_us(CLOCK_MONOTONIC); }
+
+void pump_lcm(lcm::LCM& lcm, int ms, int poll_ms) {
+  const int64_t end = monotonic_us() + static_cast<int64_t>(ms) * 1000;
+  do {
+    pollfd pf{lcm.getFileno(), POLLIN, 0};
+    poll(&pf, 1, poll_ms);
+    // Drain what arrived (bounded: a flood cannot hold the caller past its deadline forever).
+    for (int n = 0; n < 1000 && lcm.handleTimeout(0) > 0; ++n) {
+    }
+  } while (monotonic_us() < end);
+}
 
 const char* to_string(DecodeStatus s) {
   switch (s) {

@@ -19,6 +19,11 @@ int64_t utime_now();
 /// Monotonic microseconds (timing of the bridge and the runner; not comparable across hosts).
 int64_t monotonic_us();
 
+/// Delivers every LCM message that arrives for `ms` milliseconds (each wait on the socket at
+/// most poll_ms, so a caller's interrupt flag is seen that often), then returns. The HIL's
+/// supervisor loops (hil/chain.cpp, hil/serve.cpp) run their handlers this way between actions.
+void pump_lcm(lcm::LCM& lcm, int ms, int poll_ms);
+
 enum class DecodeStatus { kOk, kEmpty, kBadFingerprint, kTruncated, kTrailingBytes, kCorrupt };
 const char* to_string(DecodeStatus s);
 

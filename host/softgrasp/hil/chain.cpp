@@ -452,15 +452,7 @@ ScenarioResult run_scenario(const ScenarioSpec& spec, const HilPlan& hp, const C
         mon.planned[f] = obs.planned_fn_N[f];
         mon.commanded[f] = obs.commanded_fn_N[f];
       }
-      auto pump = [&](int ms) {
-        const int64_t end = now_us() + ms * 1000;
-        do {
-          pollfd pf{lcm->getFileno(), POLLIN, 0};
-          poll(&pf, 1, 2);
-          for (int n = 0; n < 1000 && lcm->handleTimeout(0) > 0; ++n) {
-          }
-        } while (now_us() < end);
-      };
+      auto pump = [&](int ms) { comm::pump_lcm(*lcm, ms, 2); };
       pump(400);  // the bridge and the logger subscribed; the plant's state flows
       if (!mon.have_state) say(spec.name + ": no plant_state_t yet after 0.4 s (continuing)");
       // The hand initialises its sensors and servos (calibration, tare, servo set-up) before it

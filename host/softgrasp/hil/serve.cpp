@@ -1,7 +1,5 @@
 #include "softgrasp/hil/serve.hpp"
 
-#include <poll.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -73,15 +71,7 @@ int serve_hand(const HilPlan& hp, const ServeOptions& opt) {
       c.note = note;
       lcm->publish(channels::kPlantCommand, &c);
     };
-    auto pump = [&](int ms) {
-      const int64_t end = now_us() + ms * 1000;
-      do {
-        pollfd pf{lcm->getFileno(), POLLIN, 0};
-        poll(&pf, 1, 5);
-        for (int n = 0; n < 1000 && lcm->handleTimeout(0) > 0; ++n) {
-        }
-      } while (now_us() < end);
-    };
+    auto pump = [&](int ms) { comm::pump_lcm(*lcm, ms, 5); };
     command("fixture", 1, "set-up support until the hand holds");
     const int k = hp.plan.num_contacts, want_ready = (1 << 3) - 1;
     for (int i = 0; i < 200 && !(w.have_status && (w.status.ready & want_ready) == want_ready) && !interrupt_requested(); ++i) pump(50);
