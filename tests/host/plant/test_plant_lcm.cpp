@@ -36,9 +36,12 @@ struct StateSink {
   }
 };
 
-void pump(lcm::LCM& lc, int ms) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
-  while (std::chrono::steady_clock::now() < end) lc.handleTimeout(10);
+// Pumps until `done` holds or max_ms pass: what is tested is that the messages come, not how
+// fast a loaded machine lets them come (a 436 ms stall once left 5 states in a fixed 0.5 s).
+template <class Done>
+void pump_until(lcm::LCM& lc, Done done, int max_ms) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(max_ms);
+  while (!done() && std::chrono::steady_clock::now() < end) lc.handleTimeout(10);
 }
 
 int bad(const std::string& why) {
@@ -74,9 +77,9 @@ int plant_over_udpm() {
   std::string line;
   if (!plant.read_line(line, 10000) || line != "softgrasp-plant ready") return bad("no ready line");
 
-  pump(lc, 500);
-  // 100 Hz nominal over 0.5 s: 50; a loaded machine may lose some.
-  if (sink.count < 25) return bad("only " + std::to_string(sink.count) + " plant_state_t in 0.5 s");
+  // 100 Hz nominal: 25 states take 0.25 s; up to 10 s are allowed for a stalled machine.
+  pump_until(lc, [&] { return sink.count >= 25; }, 10000);
+  if (sink.count < 25) return bad("only " + std::to_string(sink.count) + " plant_state_t in 10 s");
   if (!sink.last.fixture) return bad("the fixture should hold the object at start");
   if (std::fabs(sink.last.object_p_H_m[2] - 0.5) > 1e-9) return bad("the object moved in the fixture");
   if (std::fabs(sink.last.q_rad[0][1] + 0.3) > 1e-9) return bad("finger 0 is not at its home flex1 = -0.3 rad");
@@ -95,7 +98,9 @@ int plant_over_udpm() {
   softgrasp::hand_setpoints_t sp{};
   sp.utime = 42;
   lc.publish(channels::kSetpoints, &sp);
-  pump(lc, 300);
+  // 0.3 s on an idle machine; the same up to 10 s on a stalled one.
+  const int seen = sink.count;
+  pump_until(lc, [&] { return sink.count >= seen + 30 && !sink.last.fixture && sink.last.object_p_H_m[2] > 0.5 + 1e-3; }, 10000);
   if (sink.last.fixture) return bad("the fixture is still on after 'fixture 0'");
   if (std::fabs(sink.last.load[2] - 1.0) > 1e-12) return bad("the load is not applied: " + std::to_string(sink.last.load[2]));
   if (!(sink.last.object_p_H_m[2] > 0.5 + 1e-3)) return bad("1 N did not lift the free object");
