@@ -120,9 +120,9 @@ void refresh_hertz(const Superquadric& shape, const ContactPair& pair, const Eig
 
 namespace {
 
-// The stick state's rate where a contact begins (cache.onset, u = 0 at the located touch-down and
-// delta within kOnsetDepth_m of 0). There z = k_t u / (mu P) is
-// 0/0, and the ODE is scale-free: on one Hertz geometry k_t / P ~ 1/delta (A.5, A.7), so with u
+// The stick state's rate while a contact begins (cache.onset: from the located touch-down, where
+// u = 0, until a step ends kOnsetDepth_m deep). There z = k_t u / (mu P) is 0/0, and the ODE is
+// scale-free: on one Hertz geometry k_t / P ~ 1/delta (A.5, A.7), so with u
 // and delta both growing from 0 at the rates v_t and v_n the elastic state would sit at
 //   z_inf = (k_t delta / P) |v_t| / (mu v_n)
 // for any t > 0. The regular solution of the law from u = delta = 0 therefore starts at

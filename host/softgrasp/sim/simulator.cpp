@@ -200,11 +200,11 @@ void eval_rhs(const SimModel& m, SimData& d, double t, const Eigen::VectorXd& y,
   }
 }
 
-constexpr double kHertzRefresh_m = 1e-4;
+constexpr double kHertzRefresh_m = 1e-4;  // re-take the curvature when the contact moved this far
 // The first step of a contact's onset: short against the motion (ms) so that the onset law's
 // assumption (the tip's approach velocity constant over the step) holds to ~1e-3, long against
 // kOnsetDepth_m / v_n (~1e-11 s at 0.1 m/s) so that the onset ends with that step.
-constexpr double kOnsetStep_s = 1e-6;  // re-take the curvature when the contact moved this far
+constexpr double kOnsetStep_s = 1e-6;
 
 class SimOde final : public OdeSystem {
  public:
